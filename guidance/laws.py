@@ -1,0 +1,367 @@
+"""Formation laws: desired accelerations (second order) or velocities (first order).
+
+Every law maps measured positions p (n, m) and velocities v (n, m), plus its own state s (for
+the estimators, s = mu_hat (E,)), to an output (n, m) and the state's rate ds/dt. Computation is
+vectorised over agents and edges: one product with a constant (n, E) or (E, n) matrix per term,
+dense for small formations and sparse (CSR) for large ones.
+
+Each agent acts on its own error only: the tail of edge k measures e_k + mu_k (it prescribes
+d_k² - mu_k) and the head e_k, so u_i = -c1 v_i - c2 Σ_k b_ik z_k e_k^(i) with e^(i) the agent's
+own error (this is the paper's u = -v - B̄ D_z e - S̄1 D_z mu for c1 = c2 = 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from guidance.analysis import assumption1_matrix, check_assumption1
+from guidance.graph import FloatArray, Graph, relative_positions
+from guidance.motion import (
+    MotionParameters,
+    acceleration_matrix,
+    control_matrix,
+    distributed_acceleration_matrix,
+    velocity_matrix,
+)
+
+# Above this many matrix entries, sparse products beat dense ones (measured: bench/).
+_DENSE_LIMIT = 4096
+
+
+@dataclass(frozen=True, eq=False)
+class Formation:
+    """A desired shape on a sensing graph, with per-edge mismatches.
+
+    ``shape`` (n, m) desired positions in the body frame; ``mismatch`` (E,) mu_k, so the head of
+    edge k prescribes d_k² = ||z*_k||² and the tail d_k² - mu_k (eq. mu).
+    """
+
+    graph: Graph
+    shape: FloatArray
+    mismatch: FloatArray
+
+    def __post_init__(self) -> None:
+        shape = np.array(self.shape, dtype=np.float64)
+        mu = np.array(self.mismatch, dtype=np.float64)
+        if shape.ndim != 2 or shape.shape[0] != self.graph.n:
+            raise ValueError(f"shape must be ({self.graph.n}, m), got {shape.shape}")
+        if mu.shape != (self.graph.num_edges,):
+            raise ValueError(f"mismatch must have one value per edge ({self.graph.num_edges}), got {mu.shape}")
+        object.__setattr__(self, "shape", shape)
+        object.__setattr__(self, "mismatch", mu)
+
+    @property
+    def n(self) -> int:
+        return self.graph.n
+
+    @property
+    def dimension(self) -> int:
+        return int(self.shape.shape[1])
+
+    @property
+    def d2_head(self) -> FloatArray:
+        """The heads' prescribed squared distances d_k² (E,)."""
+        z = relative_positions(self.shape, self.graph)
+        d2: FloatArray = np.einsum("ij,ij->i", z, z)
+        return d2
+
+    @property
+    def d2_tail(self) -> FloatArray:
+        """The tails' prescribed squared distances d_k² - mu_k (E,)."""
+        return self.d2_head - self.mismatch
+
+    @property
+    def d_head(self) -> FloatArray:
+        return np.sqrt(self.d2_head)
+
+
+def _matrix_op(M: FloatArray) -> FloatArray | scipy.sparse.csr_array:
+    if M.size <= _DENSE_LIMIT:
+        return np.ascontiguousarray(M)
+    return scipy.sparse.csr_array(M)
+
+
+@runtime_checkable
+class Law(Protocol):
+    """What the simulation loop needs of a law."""
+
+    name: str
+    order: int  # 2: outputs are desired accelerations; 1: desired velocities
+    formation: Formation
+
+    @property
+    def state_size(self) -> int: ...
+
+    def initial_state(self) -> FloatArray: ...
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(output (n, m), ds/dt (state_size,)) at positions p, velocities v, state s."""
+        ...
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """The paper's Lyapunov function for this law, NaN where it gives none."""
+        ...
+
+    def mu_hat(self, s: FloatArray) -> FloatArray | None:
+        """The estimates of the mismatches (E,), None for laws without an estimator."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class _EdgeLaw:
+    """Constant data shared by the laws: index products built once from the formation."""
+
+    formation: Formation
+    c1: float = 1.0
+    c2: float = 1.0
+    _Bt: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _S1: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _S2: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _d2_head: FloatArray = field(init=False, repr=False)
+    _mu: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        g = self.formation.graph
+        object.__setattr__(self, "_Bt", _matrix_op(g.B.T))
+        object.__setattr__(self, "_S1", _matrix_op(g.S1))
+        object.__setattr__(self, "_S2", _matrix_op(g.S2))
+        object.__setattr__(self, "_d2_head", self.formation.d2_head)
+        object.__setattr__(self, "_mu", self.formation.mismatch.copy())
+
+    @property
+    def state_size(self) -> int:
+        return 0
+
+    def initial_state(self) -> FloatArray:
+        return np.zeros(self.state_size)
+
+    def mu_hat(self, s: FloatArray) -> FloatArray | None:
+        return None
+
+    def _edges(self, p: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """z (E, m) and the heads' errors e (E,)."""
+        z = self._Bt @ p
+        return z, np.einsum("ij,ij->i", z, z) - self._d2_head
+
+    def _shape_term(self, z: FloatArray, e_head: FloatArray, tail_offset: FloatArray) -> FloatArray:
+        """Σ_k b_ik z_k e_k^(i) (n, m): tails use e_k + tail_offset_k, heads use e_k."""
+        tail = z * (e_head + tail_offset)[:, None]
+        head = z * e_head[:, None]
+        out: FloatArray = self._S1 @ tail + self._S2 @ head
+        return out
+
+    def _energy(self, v: FloatArray, e: FloatArray) -> float:
+        return 0.5 * float(np.sum(v * v)) + 0.25 * self.c2 * float(np.sum(e * e))
+
+
+@dataclass(frozen=True, eq=False)
+class GradientLaw(_EdgeLaw):
+    """eq. (un) with gains, u = -c1 v - c2 B̄ D_z e; with mismatches eq. (umu)."""
+
+    name: str = "gradient"
+    order: int = 2
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        return -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu), s[:0]
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """φ = ½||v||² + c2/4 ||e||² (eq. phi); no Lyapunov function with mismatches."""
+        if np.any(self._mu != 0):
+            return float("nan")
+        _, e = self._edges(p)
+        return self._energy(v, e)
+
+
+@dataclass(frozen=True, eq=False)
+class VelocityEstimatorLaw(_EdgeLaw):
+    """Theorem est: u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), d mu_hat/dt = -D_zᵀ S̄1ᵀ v.
+
+    The tail of edge k estimates mu_k from z_k and its own velocity (sign as NOTES.md §1).
+    """
+
+    mu_hat0: FloatArray | None = None
+    name: str = "estimator-velocity"
+    order: int = 2
+
+    @property
+    def state_size(self) -> int:
+        return self.formation.graph.num_edges
+
+    def initial_state(self) -> FloatArray:
+        if self.mu_hat0 is None:
+            return np.zeros(self.state_size)
+        return np.array(self.mu_hat0, dtype=np.float64)
+
+    def mu_hat(self, s: FloatArray) -> FloatArray | None:
+        return s
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu - s)
+        v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
+        return u, -np.einsum("ij,ij->i", z, v_tail)
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||², with dV/dt = -c1 ||v||²."""
+        _, e = self._edges(p)
+        xi = self._mu - s
+        return self._energy(v, e) + 0.5 * self.c2 * float(np.sum(xi * xi))
+
+
+@dataclass(frozen=True, eq=False)
+class GainEstimatorLaw(_EdgeLaw):
+    """Theorem est2: the same u, with d mu_hat_k/dt = kappa (e_k + mu_k - mu_hat_k).
+
+    The tail measures its own error e_k + mu_k, so the estimator is distributed.
+    """
+
+    kappa: float = 1.0
+    mu_hat0: FloatArray | None = None
+    name: str = "estimator-gain"
+    order: int = 2
+    _P: FloatArray | None = field(init=False, repr=False, default=None)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        f = self.formation
+        size = f.n * f.dimension + f.graph.num_edges
+        P = None
+        if size <= 400:  # P solves a dense Lyapunov equation: only for small formations
+            # Hurwitz with the same margin as check_assumption1: an eigenvalue at 0 up to rounding
+            # (the printed hexagon) must not count, or P is the ill-posed solution of a singular equation
+            if check_assumption1(f.shape, f.graph, self.c1, self.c2).hurwitz:
+                F = assumption1_matrix(f.shape, f.graph, self.c1, self.c2)
+                P = scipy.linalg.solve_continuous_lyapunov(F.T, -2.0 * np.eye(size))
+        object.__setattr__(self, "_P", P)
+
+    @property
+    def state_size(self) -> int:
+        return self.formation.graph.num_edges
+
+    def initial_state(self) -> FloatArray:
+        if self.mu_hat0 is None:
+            return np.zeros(self.state_size)
+        return np.array(self.mu_hat0, dtype=np.float64)
+
+    def mu_hat(self, s: FloatArray) -> FloatArray | None:
+        return s
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu - s)
+        return u, self.kappa * (e + self._mu - s)
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """eq. (Vh2): [v; e]ᵀ P [v; e] + ½||h||², h = e + mu - mu_hat, Fᵀ P + P F = -2I.
+
+        A local Lyapunov function (from the linearisation): NaN without Assumption 1 or for
+        formations too large to solve for P.
+        """
+        if self._P is None:
+            return float("nan")
+        _, e = self._edges(p)
+        x = np.concatenate([v.ravel(), e])
+        h = e + self._mu - s
+        return float(x @ self._P @ x) + 0.5 * float(h @ h)
+
+
+AccelerationTerm = Literal["distributed", "full"]
+
+
+@dataclass(frozen=True, eq=False)
+class MotionLaw(_EdgeLaw):
+    """Theorem rec: u = -c1 v - c2 B̄ D_z e + Ā z, A = c1 A_v + A_a.
+
+    ``acceleration_term`` "distributed" (default) replaces A_a by an equivalent matrix on each
+    agent's own edges (NOTES.md §4); "full" uses A_a = A_v Bᵀ A_v as printed.
+    """
+
+    params: MotionParameters = field(default_factory=lambda: MotionParameters(np.zeros(0), np.zeros(0)))
+    acceleration_term: AccelerationTerm = "distributed"
+    name: str = "motion"
+    order: int = 2
+    A_v: FloatArray = field(init=False, repr=False)
+    A_a: FloatArray = field(init=False, repr=False)
+    A: FloatArray = field(init=False, repr=False)
+    exact_distributed: bool = field(init=False, repr=False, default=True)
+    _A_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _Av_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        g = self.formation.graph
+        A_v = velocity_matrix(g, self.params)
+        A_a = acceleration_matrix(g, A_v)
+        exact = True
+        if self.acceleration_term == "distributed":
+            A_a, exact = distributed_acceleration_matrix(g, A_a, self.formation.shape)
+        object.__setattr__(self, "A_v", A_v)
+        object.__setattr__(self, "A_a", A_a)
+        object.__setattr__(self, "exact_distributed", exact)
+        A = control_matrix(A_v, A_a, self.c1)
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "_A_op", _matrix_op(A))
+        object.__setattr__(self, "_Av_op", _matrix_op(A_v))
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu) + self._A_op @ z
+        return u, s[:0]
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """eq. (Vmot) with epsilon = 0: c2/4 ||e||² + ½||e_v||², e_v = v - Ā_v z."""
+        z, e = self._edges(p)
+        ev = v - self._Av_op @ z
+        return self._energy(ev, e)
+
+
+@dataclass(frozen=True, eq=False)
+class FirstOrderGradientLaw(_EdgeLaw):
+    """Single-integrator gradient law: desired velocity v = -c2 B̄ D_z e (own errors as above)."""
+
+    name: str = "first-order-gradient"
+    order: int = 1
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        return -self.c2 * self._shape_term(z, e, self._mu), s[:0]
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        if np.any(self._mu != 0):
+            return float("nan")
+        _, e = self._edges(p)
+        return 0.25 * self.c2 * float(np.sum(e * e))
+
+
+@dataclass(frozen=True, eq=False)
+class FirstOrderMotionLaw(_EdgeLaw):
+    """Single-integrator motion law of [MaJaCa15]: v = -c2 B̄ D_z e + Ā_v z."""
+
+    params: MotionParameters = field(default_factory=lambda: MotionParameters(np.zeros(0), np.zeros(0)))
+    name: str = "first-order-motion"
+    order: int = 1
+    A_v: FloatArray = field(init=False, repr=False)
+    _Av_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        A_v = velocity_matrix(self.formation.graph, self.params)
+        object.__setattr__(self, "A_v", A_v)
+        object.__setattr__(self, "_Av_op", _matrix_op(A_v))
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        z, e = self._edges(p)
+        return -self.c2 * self._shape_term(z, e, self._mu) + self._Av_op @ z, s[:0]
+
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        _, e = self._edges(p)
+        return 0.25 * self.c2 * float(np.sum(e * e))
+
+
+LAW_NAMES = ("gradient", "estimator-velocity", "estimator-gain", "motion", "first-order-gradient", "first-order-motion")

@@ -1,0 +1,247 @@
+"""The simulation loop: advance a plant, sample it into columnar blocks, hand blocks to observers.
+
+One loop serves every plant. A plant advances to a given step index and reports its state; the
+loop samples every ``record_every`` steps, checks for divergence at every sample, and passes full
+blocks (columns over samples) to observers such as the recorder, so that nothing is logged row by
+row and a run that stops early has already handed over everything up to its last block.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from guidance.graph import FloatArray
+from guidance.laws import Law
+from testbed.integrators import AdaptiveIntegrator, IntegratorName, rk4_steps, semi_implicit_steps
+
+
+class Plant(Protocol):
+    """What the loop needs of a plant (ideal double integrators or a MuJoCo fleet)."""
+
+    law: Law
+    dt: float
+    steps: int  # physics (or integrator) steps taken
+
+    def advance_to(self, step: int) -> None: ...
+
+    def state(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(p (n, m), v (n, m), law state s): the guidance-frame truth."""
+        ...
+
+    def extras(self) -> dict[str, FloatArray]:
+        """Per-sample arrays beyond p, v, s (e.g. tracked accelerations, attitudes, the twin)."""
+        ...
+
+    def summary(self) -> dict[str, object]:
+        """Plant-specific blocks for summary.json (e.g. ``ideal``, ``tracking``)."""
+        ...
+
+
+class IdealPlant:
+    """Exact double integrators (single integrators for first-order laws) with the law in the loop."""
+
+    def __init__(self, law: Law, p0: FloatArray, v0: FloatArray, dt: float, integrator: IntegratorName,
+                 duration: float, rtol: float = 1e-9, atol: float = 1e-9):
+        self.law = law
+        self.dt = dt
+        self.integrator = integrator
+        self.p = np.array(p0, dtype=np.float64)
+        self.v = np.array(v0, dtype=np.float64)
+        self.s = law.initial_state().astype(np.float64)
+        if law.order == 1:
+            self.v[...] = law.rates(self.p, self.v, self.s)[0]
+        self.steps = 0
+        self.solver_steps = 0
+        self._adaptive = (
+            AdaptiveIntegrator(law, self.p, self.v, self.s, duration * (1 + 1e-12), rtol, atol)
+            if integrator == "adaptive"
+            else None
+        )
+
+    def advance_to(self, step: int) -> None:
+        k = step - self.steps
+        if k <= 0:
+            return
+        if self._adaptive is not None:
+            self._adaptive.advance_to(step * self.dt, self.p, self.v, self.s)
+            self.solver_steps = self._adaptive.steps
+        elif self.integrator == "rk4":
+            rk4_steps(self.law, self.p, self.v, self.s, self.dt, k)
+            self.solver_steps += k
+        else:
+            semi_implicit_steps(self.law, self.p, self.v, self.s, self.dt, k)
+            self.solver_steps += k
+        self.steps = step
+
+    def state(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        return self.p, self.v, self.s
+
+    def extras(self) -> dict[str, FloatArray]:
+        return {}
+
+    def summary(self) -> dict[str, object]:
+        return {"integrator": self.integrator, "solver_steps": self.solver_steps}
+
+
+@dataclass
+class Block:
+    """Samples k = 0..K-1 as columns: t (K,), p and v (K, n, m), law output (K, n, m), etc."""
+
+    t: FloatArray
+    p: FloatArray
+    v: FloatArray
+    output: FloatArray  # the law's desired acceleration (or velocity, first order) at each sample
+    mu_hat: FloatArray | None
+    lyapunov: FloatArray
+    squared_errors: FloatArray  # (K, E)
+    extras: dict[str, FloatArray] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+
+class Observer(Protocol):
+    def on_block(self, block: Block) -> None: ...
+
+
+@dataclass
+class Failure:
+    """Why a run stopped early: at ``time``, ``agent`` (1-based, or None), what was exceeded."""
+
+    time: float
+    agent: int | None
+    reason: str
+
+
+@dataclass
+class LoopResult:
+    status: str  # "completed" | "diverged" | "interrupted"
+    steps: int
+    time: float
+    wall_s: float
+    times: FloatArray
+    max_abs_e: FloatArray
+    failure: Failure | None
+    samples: int
+
+
+def _check(p: FloatArray, v: FloatArray, s: FloatArray, max_speed: float, t: float) -> Failure | None:
+    bad = ~(np.isfinite(p).all(axis=1) & np.isfinite(v).all(axis=1))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        return Failure(t, i + 1, f"the state of agent {i + 1} is not finite")
+    if s.size and not np.isfinite(s).all():
+        k = int(np.flatnonzero(~np.isfinite(s))[0])
+        return Failure(t, None, f"the estimator state of edge {k + 1} is not finite")
+    speeds = np.sqrt(np.einsum("ij,ij->i", v, v))
+    i = int(np.argmax(speeds))
+    if speeds[i] > max_speed:
+        return Failure(t, i + 1, f"agent {i + 1} reached speed {speeds[i]:.6g} > sim.max_speed {max_speed:g}")
+    return None
+
+
+def run_loop(
+    plant: Plant,
+    total_steps: int,
+    record_every: int,
+    *,
+    observers: Sequence[Observer] = (),
+    block_samples: int = 256,
+    max_speed: float = np.inf,
+    progress: Callable[[float, int], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> LoopResult:
+    """Advance ``plant`` to ``total_steps``, sampling at steps 0, every, 2·every, ... and the last.
+
+    Observers receive blocks of up to ``block_samples`` samples as soon as each block fills, and
+    the last partial block before this returns, whatever the status.
+    """
+    law = plant.law
+    formation = law.formation
+    n, m = formation.n, formation.dimension
+    E = formation.graph.num_edges
+    has_est = law.mu_hat(law.initial_state()) is not None
+    sample_steps = list(range(0, total_steps + 1, record_every))
+    if sample_steps[-1] != total_steps:
+        sample_steps.append(total_steps)
+    cap = block_samples
+    buf_t = np.empty(cap)
+    buf_p = np.empty((cap, n, m))
+    buf_v = np.empty((cap, n, m))
+    buf_u = np.empty((cap, n, m))
+    buf_mu = np.empty((cap, E)) if has_est else None
+    buf_V = np.empty(cap)
+    buf_e = np.empty((cap, E))
+    buf_x: dict[str, FloatArray] = {}
+    all_t: list[float] = []
+    all_e: list[float] = []
+    fill = 0
+    d2 = formation.d2_head
+
+    def flush() -> None:
+        nonlocal fill
+        if fill == 0:
+            return
+        block = Block(
+            buf_t[:fill].copy(), buf_p[:fill].copy(), buf_v[:fill].copy(), buf_u[:fill].copy(),
+            None if buf_mu is None else buf_mu[:fill].copy(), buf_V[:fill].copy(), buf_e[:fill].copy(),
+            {k: a[:fill].copy() for k, a in buf_x.items()},
+        )
+        fill = 0
+        for obs in observers:
+            obs.on_block(block)
+
+    status = "completed"
+    failure: Failure | None = None
+    start = _time.perf_counter()
+    dt = plant.dt
+    try:
+        for step in sample_steps:
+            if should_stop is not None and should_stop():
+                status = "interrupted"
+                break
+            with np.errstate(all="ignore"):
+                plant.advance_to(step)
+            t = step * dt
+            p, v, s = plant.state()
+            failure = _check(p, v, s, max_speed, t)
+            with np.errstate(all="ignore"):
+                u, _ = law.rates(p, v, s)
+                z = p[formation.graph.tails] - p[formation.graph.heads]
+                e = np.einsum("ij,ij->i", z, z) - d2
+                V = law.lyapunov(p, v, s)
+            buf_t[fill] = t
+            buf_p[fill] = p
+            buf_v[fill] = v
+            buf_u[fill] = u
+            if buf_mu is not None:
+                buf_mu[fill] = s
+            buf_V[fill] = V
+            buf_e[fill] = e
+            for key, arr in plant.extras().items():
+                if key not in buf_x:
+                    buf_x[key] = np.empty((cap, *np.shape(arr)))
+                buf_x[key][fill] = arr
+            fill += 1
+            all_t.append(t)
+            all_e.append(float(np.abs(e).max(initial=0.0)))
+            if failure is not None:
+                status = "diverged"
+                break
+            if fill == cap:
+                flush()
+            if progress is not None:
+                progress(t, step)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    finally:
+        flush()
+    wall = _time.perf_counter() - start
+    return LoopResult(
+        status, plant.steps, plant.steps * dt, wall, np.asarray(all_t), np.asarray(all_e), failure, len(all_t)
+    )

@@ -1,0 +1,191 @@
+"""One run from a scenario file to DIR/summary.json (and the recording): the library entry point."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from testbed.build import Built, build
+from testbed.errors import InputError
+from testbed.loop import IdealPlant, LoopResult, Observer, Plant, run_loop
+from testbed.metrics import evaluate_expectations, state_block, to_jsonable
+from testbed.scenario import Scenario, load_scenario, resolved_dict
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+SCENARIO_DIR = REPO_ROOT / "scenarios"
+
+
+def find_scenario(ref: str) -> Path:
+    """A path to a YAML file, or the name of a shipped scenario (``paper/tetra-motion``)."""
+    p = Path(ref)
+    if p.is_file():
+        return p
+    for candidate in (SCENARIO_DIR / ref, SCENARIO_DIR / f"{ref}.yaml", SCENARIO_DIR / f"{ref}.yml"):
+        if candidate.is_file():
+            return candidate
+    matches = sorted(SCENARIO_DIR.rglob(f"{Path(ref).name}.yaml")) if SCENARIO_DIR.is_dir() else []
+    if len(matches) == 1:
+        return matches[0]
+    if p.suffix in (".yaml", ".yml") or os.sep in ref and not matches:
+        raise InputError("file not found", file=ref)
+    names = ", ".join(shipped_names()[:8])
+    raise InputError(f"no such file or shipped scenario (shipped: {names}, ...; see `testbed list`)", file=ref)
+
+
+def shipped_scenarios() -> list[Path]:
+    if not SCENARIO_DIR.is_dir():
+        return []
+    return sorted(p for p in SCENARIO_DIR.rglob("*.yaml") if "sweeps" not in p.relative_to(SCENARIO_DIR).parts)
+
+
+def shipped_names() -> list[str]:
+    return [str(p.relative_to(SCENARIO_DIR).with_suffix("")) for p in shipped_scenarios()]
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write then rename, so a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def output_dir(name: str, out: str | None, force: bool) -> Path:
+    """``--out`` as given (an existing run there needs ``force``), else a fresh runs/<name>[-k]."""
+    if out is not None:
+        d = Path(out)
+        if d.exists() and any(d.iterdir()) and not force:
+            raise InputError("the output directory already holds files; pass --force to overwrite them", file=str(d))
+        return d
+    base = Path("runs") / name
+    d, k = base, 1
+    while d.exists() and any(d.iterdir()):
+        k += 1
+        d = base.with_name(f"{name}-{k}")
+    return d
+
+
+@dataclass
+class RunOutcome:
+    summary: dict[str, Any]
+    out_dir: Path
+    result: LoopResult
+
+
+def make_plant(built: Built) -> Plant:
+    scn = built.scenario
+    if scn.plant in ("ideal", None):
+        return IdealPlant(built.law, built.p0, built.v0, scn.sim.dt, scn.sim.integrator, scn.sim.duration,
+                          scn.sim.rtol, scn.sim.atol)
+    from testbed.vehicles import make_vehicle_plant
+
+    return make_vehicle_plant(built)
+
+
+def default_record_every(scn: Scenario) -> int:
+    steps = max(1, round(scn.sim.duration / scn.sim.dt))
+    return scn.record.every or max(1, steps // 2000)
+
+
+def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict[str, Any]:
+    scn = built.scenario
+    formation = built.formation
+    p, v, s = plant.state()
+    law = built.law
+    final = state_block(formation, result.time, p, v, law.mu_hat(s), result.times, result.max_abs_e)
+    wall = max(result.wall_s, 1e-9)
+    summary: dict[str, Any] = {
+        "name": scn.name,
+        "description": scn.description,
+        "scenario_file": file,
+        "law": scn.guidance.law,
+        "plant": "ideal" if scn.plant in ("ideal", None) else plant_label(scn.plant),
+        "dimension": scn.dimension,
+        "agents": formation.n,
+        "edges": [[t + 1, h + 1] for t, h in formation.graph.edges],
+        "edge_names": formation.graph.edge_names(),
+        "seed": scn.initial.seed,
+        "status": result.status,
+        "steps": result.steps,
+        "samples": result.samples,
+        "timing": {"wall_s": result.wall_s, "realtime_factor": result.time / wall},
+        "final": final,
+        "analysis": to_jsonable(built.analysis),
+    }
+    if result.failure is not None:
+        summary["failure"] = {"time": result.failure.time, "agent": result.failure.agent, "reason": result.failure.reason}
+    summary.update(to_jsonable(plant.summary()))
+    summary["expect"] = evaluate_expectations(summary, list(scn.expect))
+    summary["passed"] = result.status == "completed" and all(e["passed"] for e in summary["expect"])
+    return summary
+
+
+def plant_label(plant: Any) -> str:
+    if isinstance(plant, dict):
+        return str(plant.get("vehicle", "vehicle"))
+    if isinstance(plant, list):
+        kinds = sorted({str(p.get("vehicle")) for p in plant if isinstance(p, dict)})
+        return "mixed:" + "+".join(kinds)
+    return str(plant)
+
+
+ObserverFactory = Callable[[Built, Plant, Path], Sequence[Observer]]
+
+
+def run_scenario(
+    ref: str,
+    *,
+    overrides: Iterable[str] = (),
+    out: str | None = None,
+    force: bool = False,
+    record: bool = True,
+    progress: Callable[[float, int], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    extra_observers: ObserverFactory | None = None,
+) -> RunOutcome:
+    """Load, build, run and write ``summary.json`` (and ``recording.rrd`` unless ``record`` is off)."""
+    path = find_scenario(ref)
+    scn, _ = load_scenario(path, overrides)
+    built = build(scn, str(path))
+    out_dir = output_dir(scn.name, out, force)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_atomic(out_dir / "scenario.yaml", yaml.safe_dump(resolved_dict(scn), sort_keys=False))
+    plant = make_plant(built)
+    observers: list[Observer] = []
+    recorder = None
+    if record:
+        from testbed.record import Recorder
+
+        recorder = Recorder(built, out_dir / "recording.rrd")
+        observers.append(recorder)
+    if extra_observers is not None:
+        observers.extend(extra_observers(built, plant, out_dir))
+    total = max(1, round(scn.sim.duration / scn.sim.dt))
+    try:
+        result = run_loop(
+            plant, total, default_record_every(scn), observers=observers, max_speed=scn.sim.max_speed,
+            progress=progress, should_stop=should_stop,
+        )
+        summary = summarise(built, plant, result, str(path))
+    finally:
+        if recorder is not None:
+            recorder.close(locals().get("summary"))
+    write_atomic(out_dir / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    return RunOutcome(summary, out_dir, result)
+
+
+def jsonable_array(a: np.ndarray) -> list[Any]:
+    return to_jsonable(a)  # type: ignore[no-any-return]
