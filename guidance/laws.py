@@ -183,9 +183,11 @@ class VelocityEstimatorLaw(_EdgeLaw):
     """Theorem est: u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), d mu_hat/dt = -D_zᵀ S̄1ᵀ v.
 
     The tail of edge k estimates mu_k from z_k and its own velocity (sign as NOTES.md §1).
+    ``sign`` = +1 gives the proof's printed eq. (Vest), which diverges; kept to show the slip.
     """
 
     mu_hat0: FloatArray | None = None
+    sign: float = -1.0
     name: str = "estimator-velocity"
     order: int = 2
 
@@ -205,7 +207,7 @@ class VelocityEstimatorLaw(_EdgeLaw):
         z, e = self._edges(p)
         u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu - s)
         v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
-        return u, -np.einsum("ij,ij->i", z, v_tail)
+        return u, self.sign * np.einsum("ij,ij->i", z, v_tail)
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||², with dV/dt = -c1 ||v||²."""

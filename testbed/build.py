@@ -193,7 +193,7 @@ def build_law(scn: Scenario, formation: Formation, file: str) -> tuple[Law, Moti
     if g.law == "gradient":
         law = GradientLaw(formation, g.c1, g.c2)
     elif g.law == "estimator-velocity":
-        law = VelocityEstimatorLaw(formation, g.c1, g.c2, mu_hat0=mu_hat0)
+        law = VelocityEstimatorLaw(formation, g.c1, g.c2, mu_hat0=mu_hat0, sign=float(g.estimator_sign))
     elif g.law == "estimator-gain":
         law = GainEstimatorLaw(formation, g.c1, g.c2, kappa=1.0 if g.kappa is None else g.kappa, mu_hat0=mu_hat0)
     elif g.law == "motion":
@@ -263,6 +263,16 @@ def build(scn: Scenario, file: str) -> Built:
     rng = np.random.default_rng(scn.initial.seed)
     init_rng, rest_rng = rng.spawn(2)
     p0, v0 = initial_state(scn, formation, init_rng, file)
+    analysis["estimator_bound"] = None
+    if scn.guidance.law == "estimator-velocity":
+        from guidance.analysis import estimator_error_bound
+        from guidance.graph import relative_positions
+
+        z0 = relative_positions(p0, formation.graph)
+        e0 = np.einsum("ij,ij->i", z0, z0) - formation.d2_head
+        analysis["estimator_bound"] = estimator_error_bound(
+            formation.mismatch, law.initial_state(), v0, e0, scn.guidance.c2
+        )
     analysis["assumption1"] = None
     if scn.guidance.law == "estimator-gain":
         a1 = check_assumption1(formation.shape, formation.graph, scn.guidance.c1, scn.guidance.c2)

@@ -170,11 +170,13 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(outcome.out_dir)
         if summary["status"] == "interrupted":
             return EXIT_TERMINATED if stop.signal == signal.SIGTERM else EXIT_INTERRUPTED
+    if summary["passed"]:
+        return EXIT_OK
     if summary["status"] == "diverged":
         f = summary.get("failure", {})
         err_console.print(f"[red]run failed[/]: at t = {f.get('time')} s, {f.get('reason')}")
         return EXIT_RUN_FAILED
-    return EXIT_OK if summary["passed"] else EXIT_EXPECTATION_FAILED
+    return EXIT_EXPECTATION_FAILED
 
 
 def cmd_validate(args: argparse.Namespace) -> int:

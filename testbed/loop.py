@@ -128,6 +128,8 @@ class LoopResult:
     max_abs_e: FloatArray
     failure: Failure | None
     samples: int
+    max_error_norm: float = 0.0  # max over samples of ||e(t)||
+    checkpoint: tuple[float, FloatArray, FloatArray] | None = None  # (t, speeds, e) at 90% of the run
 
 
 def _check(p: FloatArray, v: FloatArray, s: FloatArray, max_speed: float, t: float) -> Failure | None:
@@ -182,6 +184,9 @@ def run_loop(
     all_e: list[float] = []
     fill = 0
     d2 = formation.d2_head
+    max_error_norm = 0.0
+    checkpoint: tuple[float, FloatArray, FloatArray] | None = None
+    checkpoint_step = sample_steps[min(len(sample_steps) - 1, round(0.9 * (len(sample_steps) - 1)))]
 
     def flush() -> None:
         nonlocal fill
@@ -230,6 +235,9 @@ def run_loop(
             fill += 1
             all_t.append(t)
             all_e.append(float(np.abs(e).max(initial=0.0)))
+            max_error_norm = max(max_error_norm, float(np.sqrt(e @ e)))
+            if step == checkpoint_step:
+                checkpoint = (t, np.sqrt(np.einsum("ij,ij->i", v, v)), e.copy())
             if failure is not None:
                 status = "diverged"
                 break
@@ -243,5 +251,6 @@ def run_loop(
         flush()
     wall = _time.perf_counter() - start
     return LoopResult(
-        status, plant.steps, plant.steps * dt, wall, np.asarray(all_t), np.asarray(all_e), failure, len(all_t)
+        status, plant.steps, plant.steps * dt, wall, np.asarray(all_t), np.asarray(all_e), failure, len(all_t),
+        max_error_norm, checkpoint,
     )

@@ -106,6 +106,18 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
     p, v, s = plant.state()
     law = built.law
     final = state_block(formation, result.time, p, v, law.mu_hat(s), result.times, result.max_abs_e)
+    final["max_error_norm"] = result.max_error_norm
+    bound = built.analysis.get("estimator_bound")
+    final["within_estimator_bound"] = None if bound is None else bool(result.max_error_norm <= bound * (1 + 1e-9))
+    if result.checkpoint is not None and result.checkpoint[0] < result.time:
+        t0, speeds0, e0 = result.checkpoint
+        speeds = np.linalg.norm(v, axis=1)
+        e_now = np.asarray(final["squared_errors"], dtype=float)
+        final["steady"] = {
+            "since": t0,
+            "speed_change": float(np.abs(speeds - speeds0).max(initial=0.0)),
+            "squared_error_change": float(np.abs(e_now - e0).max(initial=0.0)),
+        }
     wall = max(result.wall_s, 1e-9)
     summary: dict[str, Any] = {
         "name": scn.name,
@@ -129,7 +141,10 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
         summary["failure"] = {"time": result.failure.time, "agent": result.failure.agent, "reason": result.failure.reason}
     summary.update(to_jsonable(plant.summary()))
     summary["expect"] = evaluate_expectations(summary, list(scn.expect))
-    summary["passed"] = result.status == "completed" and all(e["passed"] for e in summary["expect"])
+    # A scenario may expect its own failure (e.g. a printed sign that diverges): an expectation on
+    # ``status`` then replaces the requirement that the run completes.
+    status_expected = any(e["metric"] == "status" for e in summary["expect"])
+    summary["passed"] = (status_expected or result.status == "completed") and all(e["passed"] for e in summary["expect"])
     return summary
 
 

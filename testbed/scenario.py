@@ -144,6 +144,9 @@ class GuidanceSpec(_Model):
     c2: PositiveFloat = 1.0
     kappa: PositiveFloat | None = Field(None, description="estimator gain (estimator-gain only)")
     mu_hat0: Vector | None = Field(None, description="initial estimates (default 0)")
+    estimator_sign: Literal[-1, 1] = Field(
+        -1, description="estimator-velocity: d(mu_hat)/dt = sign · D_zᵀ S̄1ᵀ v; -1 is eq. (uhat), +1 the proof's (Vest)"
+    )
     motion: MotionSpec | None = None
     rate: PositiveFloat | None = Field(None, description="guidance rate in Hz (vehicles); default every tracking tick")
 

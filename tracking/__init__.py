@@ -1,0 +1,56 @@
+"""Per-vehicle tracking controllers: desired accelerations (or velocities) -> actuator commands.
+
+Pure numpy, vectorised over all agents of one vehicle kind; no MuJoCo here. The parameter
+dataclasses' defaults equal the MJCF models in models/.
+"""
+
+from tracking.base import (
+    GRAVITY,
+    BoolArray,
+    FloatArray,
+    PlanarState,
+    RigidBodyState,
+    State,
+    Tracker,
+    TrackerOutput,
+)
+from tracking.point_mass import PointMassINDI, PointMassInversion, PointMassParams, limit_thrust_vector
+from tracking.quadrotor import (
+    GeometricController,
+    GeometricGains,
+    QuadrotorINDI,
+    QuadrotorParams,
+    allocation_matrix,
+    mix,
+    mixer_matrix,
+)
+from tracking.velocity_loop import AltitudeHold, VelocityLoop
+from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselParams
+
+__all__ = [
+    "GRAVITY",
+    "AltitudeHold",
+    "BoolArray",
+    "FloatArray",
+    "FullyActuatedVessel",
+    "GeometricController",
+    "GeometricGains",
+    "HeadingGains",
+    "PlanarState",
+    "PointMassINDI",
+    "PointMassInversion",
+    "PointMassParams",
+    "QuadrotorINDI",
+    "QuadrotorParams",
+    "RigidBodyState",
+    "State",
+    "Tracker",
+    "TrackerOutput",
+    "UnderactuatedVessel",
+    "VelocityLoop",
+    "VesselParams",
+    "allocation_matrix",
+    "limit_thrust_vector",
+    "mix",
+    "mixer_matrix",
+]

@@ -1,0 +1,179 @@
+"""Tracking for surface vessels (surge u, sway v, yaw rate r) with a 3-DOF Fossen model.
+
+Model (body frame, Fossen 2011, diagonal terms only):
+    M nu' + C(nu) nu + D(nu) nu = tau,   M = diag(m, m, I_z),
+    C(nu) nu = [-m v r, m u r, 0],        D(nu) nu = d_lin * nu + d_quad * |nu| * nu,
+with m the rigid mass plus an isotropic added mass (see models/vessel/README.md). Because M is
+isotropic in surge and sway, M nu' + C(nu) nu is the body-frame image of m times the world
+acceleration, so a desired world acceleration a maps to tau_xy = m R^T a + D(nu)_xy exactly.
+
+Planar desired accelerations are (n, 2), world frame, m/s^2. Headings are rad from world x.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from tracking.base import FloatArray, PlanarState, TrackerOutput, as_agents
+from tracking.rotations import wrap_angle
+
+
+@dataclass(frozen=True)
+class VesselParams:
+    """Vessel; the defaults equal models/vessel/vessel.xml at density 1025 (CyberShip II numbers).
+
+    mass: kg, rigid plus isotropic added mass. inertia_z: kg m^2, rigid plus added yaw inertia.
+    linear_damping: (X_u, Y_v, N_r), N s/m, N s/m, N m s (positive = dissipative).
+    quadratic_damping: (X_|u|u, Y_|v|v, N_|r|r), N s^2/m^2, N s^2/m^2, N m s^2.
+    max_force: (surge N, sway N, yaw N m) symmetric thrust limits; sway is unused by the
+    underactuated variant.
+    """
+
+    mass: float = 29.8
+    inertia_z: float = 2.76
+    linear_damping: tuple[float, float, float] = (0.72253, 0.88965, 1.9)
+    quadratic_damping: tuple[float, float, float] = (1.32742, 36.47287, 0.75)
+    max_force: tuple[float, float, float] = (6.0, 3.0, 1.5)
+
+    def damping(self, body_velocity: FloatArray) -> FloatArray:
+        """D(nu) nu (n, 3) for body velocities (n, 3) [u, v, r]: the force the water takes."""
+        lin = np.asarray(self.linear_damping)
+        quad = np.asarray(self.quadratic_damping)
+        result: FloatArray = lin * body_velocity + quad * np.abs(body_velocity) * body_velocity
+        return result
+
+    def steady_speed(self, force: FloatArray | float, axis: int) -> FloatArray:
+        """Steady speed under a constant body-frame force on ``axis`` (0 surge, 1 sway, 2 yaw)."""
+        a = self.linear_damping[axis]
+        b = self.quadratic_damping[axis]
+        f = np.asarray(force, dtype=np.float64)
+        mag = np.abs(f)
+        speed = mag / a if b == 0.0 else (-a + np.sqrt(a * a + 4.0 * b * mag)) / (2.0 * b)
+        result: FloatArray = np.sign(f) * speed
+        return result
+
+
+@dataclass(frozen=True)
+class HeadingGains:
+    """Heading loop r' = -stiffness wrap(psi - psi_d) - damping (r - r_d); 1/s^2 and 1/s."""
+
+    stiffness: float = 2.25
+    damping: float = 3.0
+
+
+def _heading_moment(
+    params: VesselParams, gains: HeadingGains, state: PlanarState, heading: FloatArray
+) -> FloatArray:
+    """Yaw moment (n,), N m: I_z r'_des + D_r(r), r'_des from the heading PD."""
+    r = state.body_velocity[:, 2]
+    r_dot = -gains.stiffness * wrap_angle(state.yaw - heading) - gains.damping * r
+    lin = params.linear_damping[2]
+    quad = params.quadratic_damping[2]
+    result: FloatArray = params.inertia_z * r_dot + lin * r + quad * np.abs(r) * r
+    return result
+
+
+class FullyActuatedVessel:
+    """Model inversion for a fully actuated vessel; ctrl (n, 3) [surge N, sway N, yaw N m].
+
+    tau_xy = m R(psi)^T a_des + D(nu)_xy; the (surge, sway) force is scaled (direction kept) into
+    its limits. Heading: desired_yaw (n,) if given, else ``heading`` mode "hold" (``hold_yaw``,
+    scalar or (n,) rad) or "velocity" (face the world velocity when faster than ``min_speed``,
+    else keep the current heading).
+    """
+
+    nu = 3
+    dim = 2
+
+    def __init__(
+        self,
+        params: VesselParams | None = None,
+        gains: HeadingGains | None = None,
+        heading: Literal["hold", "velocity"] = "hold",
+        hold_yaw: float | FloatArray = 0.0,
+        min_speed: float = 0.05,
+    ) -> None:
+        self.params = params if params is not None else VesselParams()
+        self.gains = gains if gains is not None else HeadingGains()
+        self.heading = heading
+        self.hold_yaw = hold_yaw
+        self.min_speed = min_speed
+
+    def _desired_heading(self, state: PlanarState, desired_yaw: FloatArray | None) -> FloatArray:
+        if desired_yaw is not None:
+            return as_agents(desired_yaw, state.n)
+        if self.heading == "hold":
+            return as_agents(self.hold_yaw, state.n)
+        vel = state.velocity
+        moving = np.linalg.norm(vel, axis=1) > self.min_speed
+        result: FloatArray = np.where(moving, np.arctan2(vel[:, 1], vel[:, 0]), state.yaw)
+        return result
+
+    def command(
+        self, desired_accel: FloatArray, state: PlanarState, desired_yaw: FloatArray | None = None
+    ) -> TrackerOutput:
+        """Thrust and moment (n, 3) for desired world accelerations (n, 2), m/s^2."""
+        p = self.params
+        a = np.asarray(desired_accel, dtype=np.float64)
+        c, s = np.cos(state.yaw), np.sin(state.yaw)
+        a_body = np.stack([c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]], axis=1)
+        damping = p.damping(state.body_velocity)
+        force = p.mass * a_body + damping[:, :2]
+        limits = np.asarray(p.max_force[:2])
+        with np.errstate(divide="ignore"):
+            scale = np.min(np.where(np.abs(force) > limits, limits / np.abs(force), 1.0), axis=1)
+        force *= scale[:, None]
+        moment = _heading_moment(p, self.gains, state, self._desired_heading(state, desired_yaw))
+        moment_clipped = np.clip(moment, -p.max_force[2], p.max_force[2])
+        ctrl = np.column_stack([force, moment_clipped])
+        return TrackerOutput(ctrl=ctrl, saturated=(scale < 1.0) | (moment_clipped != moment))
+
+
+class UnderactuatedVessel:
+    """Surge force and yaw moment only; ctrl (n, 2) [surge N, yaw N m].
+
+    The heading follows the direction of (world velocity + lookahead * a_des) (lookahead in s);
+    when that vector is shorter than ``min_speed`` m/s, it follows desired_yaw if given, else
+    the current heading. Surge force: m (a_des . b1) + D_u(u), the along-heading component of the
+    desired acceleration with damping compensation; the across-heading component is left to the
+    turn. Yaw moment: PD on the heading with damping compensation.
+    """
+
+    nu = 2
+    dim = 2
+
+    def __init__(
+        self,
+        params: VesselParams | None = None,
+        gains: HeadingGains | None = None,
+        lookahead: float = 2.0,
+        min_speed: float = 0.02,
+    ) -> None:
+        self.params = params if params is not None else VesselParams()
+        self.gains = gains if gains is not None else HeadingGains()
+        self.lookahead = lookahead
+        self.min_speed = min_speed
+
+    def command(
+        self, desired_accel: FloatArray, state: PlanarState, desired_yaw: FloatArray | None = None
+    ) -> TrackerOutput:
+        """Surge force and yaw moment (n, 2) for desired world accelerations (n, 2), m/s^2."""
+        p = self.params
+        a = np.asarray(desired_accel, dtype=np.float64)
+        aim = state.velocity + self.lookahead * a
+        fallback = state.yaw if desired_yaw is None else as_agents(desired_yaw, state.n)
+        heading = np.where(
+            np.linalg.norm(aim, axis=1) > self.min_speed, np.arctan2(aim[:, 1], aim[:, 0]), fallback
+        )
+        c, s = np.cos(state.yaw), np.sin(state.yaw)
+        u = state.body_velocity[:, 0]
+        surge = p.mass * (c * a[:, 0] + s * a[:, 1]) + p.linear_damping[0] * u + p.quadratic_damping[0] * np.abs(u) * u
+        moment = _heading_moment(p, self.gains, state, heading)
+        surge_clipped = np.clip(surge, -p.max_force[0], p.max_force[0])
+        moment_clipped = np.clip(moment, -p.max_force[2], p.max_force[2])
+        ctrl = np.column_stack([surge_clipped, moment_clipped])
+        saturated = (surge_clipped != surge) | (moment_clipped != moment)
+        return TrackerOutput(ctrl=ctrl, saturated=saturated)
