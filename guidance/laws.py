@@ -263,12 +263,18 @@ class GainEstimatorLaw(_EdgeLaw):
         """eq. (Vh2): [v; e]ᵀ P [v; e] + ½||h||², h = e + mu - mu_hat, Fᵀ P + P F = -2I.
 
         A local Lyapunov function (from the linearisation): NaN without Assumption 1 or for
-        formations too large to solve for P.
+        formations too large to solve for P. P is solved at z* in the shape's own frame, and the
+        equilibrium set holds every rotation of z* (F at Q z* is F conjugated by Q̄), so v enters
+        in the frame that best aligns the formation with the shape (orthogonal Procrustes): V
+        does not depend on the world frame.
         """
         if self._P is None:
             return float("nan")
         _, e = self._edges(p)
-        x = np.concatenate([v.ravel(), e])
+        shape = self.formation.shape
+        U, _, Vt = np.linalg.svd((p - p.mean(axis=0)).T @ (shape - shape.mean(axis=0)))
+        v_body = v @ (U @ Vt)  # p_i - p_c ≈ Q (p*_i - p*_c) with Q = U Vt, v_body_i = Qᵀ v_i
+        x = np.concatenate([v_body.ravel(), e])
         h = e + self._mu - s
         return float(x @ self._P @ x) + 0.5 * float(h @ h)
 

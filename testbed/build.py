@@ -42,6 +42,7 @@ class Built:
     analysis: dict[str, Any]
     rng: np.random.Generator  # for what comes after the initial state (noise, wind)
     motion: MotionParameters | None
+    file: str = "<scenario>"
 
 
 def build_shape(scn: Scenario, file: str) -> shapes.Shape:
@@ -298,7 +299,7 @@ def build(scn: Scenario, file: str) -> Built:
         if isinstance(law, MotionLaw):
             analysis["predicted_motion"]["acceleration_term_exact"] = law.exact_distributed
     analysis["warnings"] = _ignored_fields(scn)
-    return Built(scn, formation, law, p0, v0, analysis, rest_rng, params)
+    return Built(scn, formation, law, p0, v0, analysis, rest_rng, params, file)
 
 
 def _ignored_fields(scn: Scenario) -> list[str]:

@@ -46,8 +46,17 @@ class IdealPlant:
     """Exact double integrators (single integrators for first-order laws) with the law in the loop."""
 
     def __init__(self, law: Law, p0: FloatArray, v0: FloatArray, dt: float, integrator: IntegratorName,
-                 duration: float, rtol: float = 1e-9, atol: float = 1e-9):
+                 duration: float, rtol: float = 1e-9, atol: float = 1e-9, backend: str = "auto"):
+        from testbed import kernels
+
         self.law = law
+        self.kernel = None
+        if integrator != "adaptive" and backend != "numpy":
+            self.kernel = kernels.kernel_law(law) if kernels.HAVE_NUMBA else None
+            if backend == "compiled" and self.kernel is None:
+                why = "numba is not installed" if not kernels.HAVE_NUMBA else f"law {law.name} has no compiled form here"
+                raise ValueError(f"sim.backend compiled is not available: {why}")
+        self.backend = "compiled" if self.kernel is not None else "numpy"
         self.dt = dt
         self.integrator = integrator
         self.p = np.array(p0, dtype=np.float64)
@@ -70,6 +79,12 @@ class IdealPlant:
         if self._adaptive is not None:
             self._adaptive.advance_to(step * self.dt, self.p, self.v, self.s)
             self.solver_steps = self._adaptive.steps
+        elif self.kernel is not None:
+            from testbed import kernels
+
+            step_fn = kernels.rk4 if self.integrator == "rk4" else kernels.semi_implicit
+            step_fn(self.kernel, self.p, self.v, self.s, self.dt, k)
+            self.solver_steps += k
         elif self.integrator == "rk4":
             rk4_steps(self.law, self.p, self.v, self.s, self.dt, k)
             self.solver_steps += k
@@ -85,7 +100,7 @@ class IdealPlant:
         return {}
 
     def summary(self) -> dict[str, object]:
-        return {"integrator": self.integrator, "solver_steps": self.solver_steps}
+        return {"integrator": self.integrator, "backend": self.backend, "solver_steps": self.solver_steps}
 
 
 @dataclass

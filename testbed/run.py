@@ -88,8 +88,11 @@ class RunOutcome:
 def make_plant(built: Built) -> Plant:
     scn = built.scenario
     if scn.plant in ("ideal", None):
-        return IdealPlant(built.law, built.p0, built.v0, scn.sim.dt, scn.sim.integrator, scn.sim.duration,
-                          scn.sim.rtol, scn.sim.atol)
+        try:
+            return IdealPlant(built.law, built.p0, built.v0, scn.sim.dt, scn.sim.integrator, scn.sim.duration,
+                              scn.sim.rtol, scn.sim.atol, scn.sim.backend)
+        except ValueError as exc:
+            raise InputError(str(exc), file=built.file, field="sim.backend") from None
     from testbed.vehicles import make_vehicle_plant
 
     return make_vehicle_plant(built)

@@ -210,6 +210,9 @@ class SimSpec(_Model):
     rtol: PositiveFloat = 1e-9
     atol: PositiveFloat = 1e-9
     max_speed: PositiveFloat = Field(1e6, description="a run whose speed exceeds this stops as diverged")
+    backend: Literal["auto", "numpy", "compiled"] = Field(
+        "auto", description="ideal plant: compiled (numba) kernels when available, or the numpy laws"
+    )
 
     @model_validator(mode="after")
     def _steps(self) -> SimSpec:

@@ -7,7 +7,7 @@
        rotor1 rear-left   (-a, +a)  spins CCW  -> -k f
        rotor2 front-left  (+a, +a)  spins CW   -> +k f
        rotor3 rear-right  (-a, -a)  spins CW   -> +k f
-     with a = 0.17 / sqrt(2) = 0.1202082 m and k = 0.016 m. -->
+     with a = 0.17 / sqrt(2) = 0.1202081528 m and k = 0.016 m. -->
 <mujoco model="quadrotor">
   <compiler angle="radian" autolimits="true"/>
 
@@ -52,24 +52,24 @@
       <geom name="hub_visual" class="visual" type="box" size="0.06 0.04 0.02" rgba="0.3 0.3 0.3 1"/>
       <geom name="nose_visual" class="visual" type="sphere" size="0.015" pos="0.07 0 0"
             rgba="0.9 0.1 0.1 1"/>
-      <geom name="arm0_visual" class="arm" fromto="0 0 0 0.1202082 -0.1202082 0"/>
-      <geom name="arm1_visual" class="arm" fromto="0 0 0 -0.1202082 0.1202082 0"/>
-      <geom name="arm2_visual" class="arm" fromto="0 0 0 0.1202082 0.1202082 0"/>
-      <geom name="arm3_visual" class="arm" fromto="0 0 0 -0.1202082 -0.1202082 0"/>
-      <geom name="prop0_visual" class="prop_ccw" pos="0.1202082 -0.1202082 0.02"/>
-      <geom name="prop1_visual" class="prop_ccw" pos="-0.1202082 0.1202082 0.02"/>
-      <geom name="prop2_visual" class="prop_cw" pos="0.1202082 0.1202082 0.02"/>
-      <geom name="prop3_visual" class="prop_cw" pos="-0.1202082 -0.1202082 0.02"/>
+      <geom name="arm0_visual" class="arm" fromto="0 0 0 0.1202081528 -0.1202081528 0"/>
+      <geom name="arm1_visual" class="arm" fromto="0 0 0 -0.1202081528 0.1202081528 0"/>
+      <geom name="arm2_visual" class="arm" fromto="0 0 0 0.1202081528 0.1202081528 0"/>
+      <geom name="arm3_visual" class="arm" fromto="0 0 0 -0.1202081528 -0.1202081528 0"/>
+      <geom name="prop0_visual" class="prop_ccw" pos="0.1202081528 -0.1202081528 0.02"/>
+      <geom name="prop1_visual" class="prop_ccw" pos="-0.1202081528 0.1202081528 0.02"/>
+      <geom name="prop2_visual" class="prop_cw" pos="0.1202081528 0.1202081528 0.02"/>
+      <geom name="prop3_visual" class="prop_cw" pos="-0.1202081528 -0.1202081528 0.02"/>
 
       <geom name="collision" class="collision" type="box" size="0.18 0.18 0.03"/>
       <geom name="drag" class="drag"/>
 
       <site name="imu"/>
       <!-- rotor sites in the plane of the centre of mass: thrust along body z -->
-      <site name="rotor0" pos="0.1202082 -0.1202082 0"/>
-      <site name="rotor1" pos="-0.1202082 0.1202082 0"/>
-      <site name="rotor2" pos="0.1202082 0.1202082 0"/>
-      <site name="rotor3" pos="-0.1202082 -0.1202082 0"/>
+      <site name="rotor0" pos="0.1202081528 -0.1202081528 0"/>
+      <site name="rotor1" pos="-0.1202081528 0.1202081528 0"/>
+      <site name="rotor2" pos="0.1202081528 0.1202081528 0"/>
+      <site name="rotor3" pos="-0.1202081528 -0.1202081528 0"/>
     </body>
   </worldbody>
 

@@ -35,12 +35,12 @@
       <joint name="x" type="slide" axis="1 0 0" armature="0"/>
       <joint name="y" type="slide" axis="0 1 0" armature="0"/>
       <!-- (*) yaw: linear damping N_r = 1.9 N m s (exact), armature = I_z - body Izz -->
-      <joint name="yaw" type="hinge" axis="0 0 1" damping="1.9 0 0" armature="0.87879155"/>
+      <joint name="yaw" type="hinge" axis="0 0 1" damping="1.9 0 0" armature="0.878791550465"/>
       <!-- (*) mass = m - (X_udot + Y_vdot)/2 = 23.8 + 6 = 29.8 kg (isotropic added mass);
            the diagonal inertia sets MuJoCo's inertia-box fluid model so that its body-frame
            quadratic drag equals X_|u|u = 1.32742, Y_|v|v = 36.47287, N_|r|r = 0.75 at
            density 1025; Ixx and Iyy play no other role (no roll or pitch joint). -->
-      <inertial pos="0 0 0" mass="29.8" diaginertia="0.019113449 1.8953449 1.8812084"/>
+      <inertial pos="0 0 0" mass="29.8" diaginertia="0.0191134486931 1.89534488406 1.88120844953"/>
 
       <geom name="hull_visual" class="visual" type="ellipsoid" size="0.6275 0.145 0.09"
             rgba="0.85 0.85 0.8 1"/>

@@ -1,0 +1,232 @@
+"""Compiled (numba) integrators for the ideal plant: whole runs of RK4 or semi-implicit steps.
+
+The laws of :mod:`guidance.laws` are the reference; these kernels evaluate the same formulas edge
+by edge in compiled loops and keep Python out of the per-step path, so a step costs a few hundred
+nanoseconds for small formations and grows linearly with the number of edges for large ones.
+``tests/test_kernels.py`` checks them against the numpy laws. Without numba the ideal plant uses
+the numpy integrators (same results, slower).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from guidance.graph import FloatArray
+from guidance.laws import (
+    FirstOrderGradientLaw,
+    FirstOrderMotionLaw,
+    GainEstimatorLaw,
+    GradientLaw,
+    Law,
+    MotionLaw,
+    VelocityEstimatorLaw,
+)
+
+try:
+    import numba
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only without the dependency
+    HAVE_NUMBA = False
+
+GRADIENT, EST_VELOCITY, EST_GAIN, MOTION = 0, 1, 2, 3
+
+
+@dataclass(frozen=True, eq=False)
+class KernelLaw:
+    """A law flattened into the arrays the kernels read."""
+
+    code: int
+    order: int
+    tails: np.ndarray
+    heads: np.ndarray
+    d2_head: FloatArray
+    mu: FloatArray
+    c1: float
+    c2: float
+    kappa: float
+    sign: float
+    A_tail: FloatArray  # (E,) coefficient of z_k in the tail's output (motion laws), else zeros
+    A_head: FloatArray  # (E,) coefficient of z_k in the head's output
+
+
+def kernel_law(law: Law) -> KernelLaw | None:
+    """The kernel form of ``law``, or None when the kernels do not cover it (dense A_a)."""
+    f = law.formation
+    g = f.graph
+    E = g.num_edges
+    zeros = np.zeros(E)
+    tails = np.ascontiguousarray(g.tails, dtype=np.int64)
+    heads = np.ascontiguousarray(g.heads, dtype=np.int64)
+    common: dict[str, Any] = {
+        "tails": tails, "heads": heads, "d2_head": np.ascontiguousarray(f.d2_head),
+        "mu": np.ascontiguousarray(f.mismatch), "c1": float(getattr(law, "c1", 1.0)),
+        "c2": float(getattr(law, "c2", 1.0)), "kappa": 0.0, "sign": -1.0, "A_tail": zeros, "A_head": zeros,
+    }
+    if isinstance(law, GradientLaw | FirstOrderGradientLaw):
+        return KernelLaw(GRADIENT, law.order, **common)
+    if isinstance(law, VelocityEstimatorLaw):
+        common["sign"] = float(law.sign)
+        return KernelLaw(EST_VELOCITY, 2, **common)
+    if isinstance(law, GainEstimatorLaw):
+        common["kappa"] = float(law.kappa)
+        return KernelLaw(EST_GAIN, 2, **common)
+    if isinstance(law, MotionLaw | FirstOrderMotionLaw):
+        A = law.A if isinstance(law, MotionLaw) else law.A_v
+        cols = np.arange(E)
+        off = A.copy()
+        off[g.tails, cols] = 0.0
+        off[g.heads, cols] = 0.0
+        if np.abs(off).max(initial=0.0) > 0:  # entries on edges an agent does not sense
+            return None
+        common["A_tail"] = np.ascontiguousarray(A[g.tails, cols])
+        common["A_head"] = np.ascontiguousarray(A[g.heads, cols])
+        return KernelLaw(MOTION, law.order, **common)
+    return None
+
+
+if HAVE_NUMBA:
+
+    @numba.njit(cache=True, fastmath=False)
+    def _rates(p, v, s, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah, out, ds):  # type: ignore[no-untyped-def]
+        n, m = p.shape
+        E = tails.shape[0]
+        for i in range(n):
+            for d in range(m):
+                out[i, d] = -c1 * v[i, d] if k_order == 2 else 0.0
+        for k in range(E):
+            t = tails[k]
+            h = heads[k]
+            sq = 0.0
+            for d in range(m):
+                zd = p[t, d] - p[h, d]
+                sq += zd * zd
+            e_head = sq - d2h[k]
+            if k_code == EST_VELOCITY or k_code == EST_GAIN:
+                e_tail = e_head + mu[k] - s[k]
+            else:
+                e_tail = e_head + mu[k]
+            zv = 0.0
+            for d in range(m):
+                zd = p[t, d] - p[h, d]
+                out[t, d] += -c2 * zd * e_tail + At[k] * zd
+                out[h, d] += c2 * zd * e_head + Ah[k] * zd
+                zv += zd * v[t, d]
+            if k_code == EST_VELOCITY:
+                ds[k] = sign * zv
+            elif k_code == EST_GAIN:
+                ds[k] = kappa * (e_head + mu[k] - s[k])
+
+    @numba.njit(cache=True)
+    def _rk4(p, v, s, dt, nsteps, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah):  # type: ignore[no-untyped-def]
+        n, m = p.shape
+        ns = s.shape[0]
+        a1 = np.empty((n, m)); a2 = np.empty((n, m)); a3 = np.empty((n, m)); a4 = np.empty((n, m))
+        r1 = np.empty(ns); r2 = np.empty(ns); r3 = np.empty(ns); r4 = np.empty(ns)
+        pt = np.empty((n, m)); vt = np.empty((n, m)); v2 = np.empty((n, m)); v3 = np.empty((n, m))
+        v4 = np.empty((n, m)); st = np.empty(ns)
+        h2 = 0.5 * dt
+        h6 = dt / 6.0
+        args = (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah)
+        for _ in range(nsteps):
+            if k_order == 2:
+                _rates(p, v, s, *args, a1, r1)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + h2 * v[i, d]
+                        v2[i, d] = v[i, d] + h2 * a1[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + h2 * r1[j]
+                _rates(pt, v2, st, *args, a2, r2)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + h2 * v2[i, d]
+                        v3[i, d] = v[i, d] + h2 * a2[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + h2 * r2[j]
+                _rates(pt, v3, st, *args, a3, r3)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + dt * v3[i, d]
+                        v4[i, d] = v[i, d] + dt * a3[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + dt * r3[j]
+                _rates(pt, v4, st, *args, a4, r4)
+                for i in range(n):
+                    for d in range(m):
+                        p[i, d] += h6 * (v[i, d] + 2.0 * (v2[i, d] + v3[i, d]) + v4[i, d])
+                        v[i, d] += h6 * (a1[i, d] + 2.0 * (a2[i, d] + a3[i, d]) + a4[i, d])
+                for j in range(ns):
+                    s[j] += h6 * (r1[j] + 2.0 * (r2[j] + r3[j]) + r4[j])
+            else:  # single integrators: the law's output is the velocity
+                _rates(p, v, s, *args, a1, r1)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + h2 * a1[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + h2 * r1[j]
+                _rates(pt, v, st, *args, a2, r2)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + h2 * a2[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + h2 * r2[j]
+                _rates(pt, v, st, *args, a3, r3)
+                for i in range(n):
+                    for d in range(m):
+                        pt[i, d] = p[i, d] + dt * a3[i, d]
+                for j in range(ns):
+                    st[j] = s[j] + dt * r3[j]
+                _rates(pt, v, st, *args, a4, r4)
+                for i in range(n):
+                    for d in range(m):
+                        p[i, d] += h6 * (a1[i, d] + 2.0 * (a2[i, d] + a3[i, d]) + a4[i, d])
+                for j in range(ns):
+                    s[j] += h6 * (r1[j] + 2.0 * (r2[j] + r3[j]) + r4[j])
+                _rates(p, v, s, *args, vt, r1)  # the plant's velocity is the law's output
+                for i in range(n):
+                    for d in range(m):
+                        v[i, d] = vt[i, d]
+
+    @numba.njit(cache=True)
+    def _semi_implicit(p, v, s, dt, nsteps, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah):  # type: ignore[no-untyped-def]
+        n, m = p.shape
+        ns = s.shape[0]
+        a = np.empty((n, m))
+        r = np.empty(ns)
+        args = (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah)
+        for _ in range(nsteps):
+            _rates(p, v, s, *args, a, r)
+            for i in range(n):
+                for d in range(m):
+                    if k_order == 2:
+                        v[i, d] += dt * a[i, d]
+                    else:
+                        v[i, d] = a[i, d]
+                    p[i, d] += dt * v[i, d]
+            for j in range(ns):
+                s[j] += dt * r[j]
+
+
+def _args(k: KernelLaw) -> tuple[Any, ...]:
+    return (k.code, k.order, k.tails, k.heads, k.d2_head, k.mu, k.c1, k.c2, k.kappa, k.sign, k.A_tail, k.A_head)
+
+
+def rates(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """One evaluation of the kernel law (for tests): (output (n, m), ds/dt)."""
+    out = np.empty_like(p)
+    ds = np.zeros_like(s)
+    _rates(p, v, s, *_args(k), out, ds)
+    return out, ds
+
+
+def rk4(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray, dt: float, nsteps: int) -> None:
+    """``nsteps`` RK4 steps in place (p, v, s contiguous float64)."""
+    _rk4(p, v, s, dt, nsteps, *_args(k))
+
+
+def semi_implicit(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray, dt: float, nsteps: int) -> None:
+    _semi_implicit(p, v, s, dt, nsteps, *_args(k))

@@ -1,0 +1,769 @@
+"""The recording of a run: ``DIR/recording.rrd``, a Rerun file with a default layout.
+
+The :class:`Recorder` is an observer of the simulation loop. It receives blocks of samples
+(columns over time) and sends each block with ``send_columns``, one call per entity, never one
+``log`` per sample; it flushes after every block, so a run that stops early (diverged,
+interrupted, raised) leaves a readable file with everything up to its last block.
+
+The file is deterministic: an explicit stream (never the global one), a recording id derived
+from the scenario name and seed, no wall-clock timeline and no wall-clock values (the summary
+document leaves out ``timing``), so the same run gives a file with the same content
+(``rerun rrd compare a.rrd b.rrd`` exits 0).
+
+Entity paths (a contract; docs/recordings.md), on the ``time`` timeline (a duration in seconds):
+
+- ``world/agents`` (points, labels 1..n, the paper's colours), ``world/trails``, ``world/edges``
+  (coloured by relative distance error), ``world/desired`` (the desired shape at its best-fit
+  pose, a ghost), ``world/start`` (crosses); with vehicles ``world/vehicles/<i>`` (transforms with
+  a body box) and the ideal twin ``world/ideal/agents`` and ``world/ideal/trails``.
+- ``errors/squared/<k>``, ``errors/distance/<k>`` per edge "i-j"; ``speed/<i>`` per agent;
+  ``estimator/mu_hat/<k>`` and ``estimator/mu/<k>``; ``energy/V``; ``motion/speed_target/<i>``;
+  ``accel/<i>/desired`` and ``accel/<i>/tracked`` (x, y[, z] series); ``tracking/gap_to_ideal/<i>``.
+- Static text documents ``scenario`` (YAML), ``analysis`` and ``summary`` (markdown).
+
+Large formations (more than :data:`PER_AGENT_LIMIT` agents) keep the number of entities bounded:
+per-agent and per-edge series are replaced by summaries (``speed/max``, ``speed/mean``,
+``speed/min``, ``errors/squared/max_abs``, ``errors/distance/max_abs``, ``errors/distance/rms``,
+``estimator/mu_hat_error/max_abs``, ``accel/desired/max_norm``, ``accel/tracking_error/max_norm``,
+``tracking/gap_to_ideal/max``, ``tracking/gap_to_ideal/mean``), vehicles are one entity
+``world/vehicles`` of boxes, labels are hidden (shown on hover) and the world entities are
+decimated in time to a fixed budget of points and segments.
+"""
+
+from __future__ import annotations
+
+import math
+import uuid
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+import yaml
+
+from guidance.graph import FloatArray
+
+if TYPE_CHECKING:
+    from testbed.build import Built
+    from testbed.loop import Block
+
+APPLICATION_ID = "formation-testbed"
+TIMELINE = "time"
+PER_AGENT_LIMIT = 50  # above this many agents: summary series instead of one per agent/edge
+TRAIL_BUDGET = 400_000  # trail points over the whole run (decimated in time beyond it)
+SEGMENT_BUDGET = 400_000  # edge and ghost segments over the whole run (decimated beyond it)
+NAMESPACE = uuid.UUID("3f9a4c52-4a43-5b0e-9d1b-6f7e1c0a2b11")  # fixed: recording ids from name + seed
+
+# The paper's colours for agents 1-6 (red, green, blue, black, magenta, cyan), darkened where
+# pure RGB is unreadable on white; then a palette (matplotlib's tab10 without its reds/greens/blues).
+PAPER_COLORS: tuple[tuple[int, int, int], ...] = (
+    (220, 0, 0), (0, 150, 0), (0, 0, 230), (0, 0, 0), (210, 0, 210), (0, 180, 200),
+)
+PALETTE: tuple[tuple[int, int, int], ...] = (
+    (255, 127, 14), (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127),
+    (188, 189, 34), (23, 190, 207), (31, 119, 180), (44, 160, 44), (214, 39, 40),
+)
+AXIS_COLORS: tuple[tuple[int, int, int], ...] = ((214, 39, 40), (44, 160, 44), (31, 119, 180))
+AXES = ("x", "y", "z")
+GHOST = (90, 90, 90, 110)
+
+
+def agent_colors(n: int) -> np.ndarray:
+    """(n, 3) uint8: the paper's colours for agents 1-6, then the palette, cycled."""
+    cols = [PAPER_COLORS[i] if i < len(PAPER_COLORS) else PALETTE[(i - len(PAPER_COLORS)) % len(PALETTE)]
+            for i in range(n)]
+    return np.asarray(cols, dtype=np.uint8).reshape(n, 3)
+
+
+def edge_colors(E: int) -> np.ndarray:
+    """(E, 3) uint8: distinct colours for the per-edge series."""
+    return np.asarray([PALETTE[k % len(PALETTE)] for k in range(E)], dtype=np.uint8).reshape(E, 3)
+
+
+# green (exact) -> yellow -> red (>= 10 % of the edge length), on a log scale from 0.01 %
+_ERROR_LUT = np.array([[0, 170, 0], [150, 200, 0], [240, 200, 0], [245, 120, 0], [220, 0, 0]], dtype=np.float64)
+ERROR_LOG_RANGE = (-4.0, -1.0)  # log10 of |distance error| / d_k mapped to green .. red
+
+
+def error_colors(relative_error: FloatArray) -> np.ndarray:
+    """uint8 RGB for |distance error| / d_k (any shape): log scale, 1e-4 green, 1e-1 and above red."""
+    with np.errstate(all="ignore"):
+        lo, hi = ERROR_LOG_RANGE
+        x = (np.log10(np.abs(relative_error)) - lo) / (hi - lo)
+    x = np.clip(np.nan_to_num(x, nan=1.0, posinf=1.0, neginf=0.0), 0.0, 1.0) * (len(_ERROR_LUT) - 1)
+    i = np.minimum(x.astype(np.intp), len(_ERROR_LUT) - 2)
+    f = (x - i)[..., None]
+    out: np.ndarray = ((1 - f) * _ERROR_LUT[i] + f * _ERROR_LUT[i + 1]).astype(np.uint8)
+    return out
+
+
+def recording_id(name: str, seed: int) -> uuid.UUID:
+    """The recording id of a run: the same scenario name and seed give the same id."""
+    return uuid.uuid5(NAMESPACE, f"{name}/seed={seed}")
+
+
+def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
+    """The desired shape (n, m) moved onto positions p (K, n, m) by a proper rigid motion.
+
+    Kabsch/Procrustes per sample, vectorised over samples: the rotation (no reflection) and
+    translation that minimise the squared distances. Non-finite samples give NaN.
+    """
+    K, n, m = p.shape
+    out = np.full((K, n, m), np.nan)
+    ok = np.isfinite(p).all(axis=(1, 2))
+    if not ok.any():
+        return out
+    q = p[ok]
+    s0 = shape - shape.mean(axis=0)
+    qc = q.mean(axis=1, keepdims=True)
+    H = np.einsum("ni,knj->kij", s0, q - qc)  # (K, m, m) covariance of shape (rows) and positions
+    U, _, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(np.einsum("kij,kjl->kil", U, Vt)))
+    d[d == 0] = 1.0
+    Vt[:, -1, :] *= d[:, None]
+    R = np.einsum("kij,kjl->kil", U, Vt)  # maps shape coordinates (rows) to the positions' frame
+    out[ok] = np.einsum("ni,kij->knj", s0, R) + qc
+    return out
+
+
+def _pad3(a: FloatArray) -> np.ndarray:
+    """(..., m) -> (..., 3) float32 with z = 0 for planar data."""
+    if a.shape[-1] == 3:
+        return np.asarray(a, dtype=np.float32)
+    out = np.zeros((*a.shape[:-1], 3), dtype=np.float32)
+    out[..., : a.shape[-1]] = a
+    return out
+
+
+def _fmt(x: Any) -> str:
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    if isinstance(x, list | tuple):
+        return "[" + ", ".join(_fmt(v) for v in x) + "]"
+    return str(x)
+
+
+def analysis_markdown(built: Built) -> str:
+    """The analysis of the framework and law (built.analysis) as a markdown document."""
+    scn = built.scenario
+    f = built.formation
+    a = dict(built.analysis)
+    lines = [f"# {scn.name}", ""]
+    if scn.description:
+        lines += [scn.description.strip(), ""]
+    plant = scn.plant if isinstance(scn.plant, str) else "vehicles"
+    lines += [f"- **law** {scn.guidance.law} (c1 = {_fmt(scn.guidance.c1)}, c2 = {_fmt(scn.guidance.c2)}), "
+              f"**plant** {plant}, **{f.n} agents**, **{f.graph.num_edges} edges**, {scn.dimension}D"]
+    if "rigid" in a:
+        lines.append(
+            f"- **rigidity**: {'infinitesimally rigid' if a.get('rigid') else 'NOT rigid'}"
+            f"{' and minimal' if a.get('minimally_rigid') else ''} "
+            f"(rank {a.get('rigidity_rank')} of {a.get('required_rank')})"
+        )
+    a1 = a.get("assumption1")
+    if a1:
+        lines.append(f"- **Assumption 1**: {'holds' if a1.get('hurwitz') else 'FAILS'} "
+                     f"(largest real eigenvalue of F: {_fmt(a1.get('max_real_eigenvalue'))})")
+    if a.get("estimator_bound") is not None:
+        lines.append(f"- **estimator bound** on ||e(t)||: {_fmt(a['estimator_bound'])}")
+    speeds = a.get("predicted_speeds")
+    if speeds:
+        lines.append("- **predicted steady speeds**: " + ", ".join(f"{i + 1}: {s:.4f}" for i, s in enumerate(speeds)))
+    pm = a.get("predicted_motion")
+    if pm:
+        lines.append(f"- **predicted motion**: centroid speed {_fmt(pm.get('centroid_speed'))}, "
+                     f"angular speed {_fmt(pm.get('angular_speed'))} rad/s")
+    for w in a.get("warnings") or []:
+        lines.append(f"- warning: {w}")
+    if f.graph.num_edges <= 60:
+        lines += ["", "| edge | d_k | mu_k |", "|---|---|---|"]
+        for name, d, mu in zip(f.graph.edge_names(), f.d_head, f.mismatch, strict=True):
+            lines.append(f"| {name} | {d:.6g} | {mu:.6g} |")
+    shown = {"rigid", "minimally_rigid", "rigidity_rank", "required_rank", "assumption1", "estimator_bound",
+             "predicted_speeds", "warnings"}
+    rest = {k: v for k, v in a.items() if k not in shown and v is not None}
+    if rest:
+        lines += ["", "## all values", "", "```yaml", yaml.safe_dump(_plain(rest), sort_keys=False).rstrip(), "```"]
+    return "\n".join(lines) + "\n"
+
+
+def summary_markdown(summary: Mapping[str, Any] | None) -> str:
+    """Final metrics and expectations as markdown; wall-clock values are left out (determinism)."""
+    if summary is None:
+        return "# summary\n\nThe run raised before it could be summarised; the recording holds every sample up to then.\n"
+    final = summary.get("final", {})
+    lines = [f"# {summary.get('name', '')}: {summary.get('status', '')}", ""]
+    if "passed" in summary:
+        lines.append(f"- **passed**: {summary['passed']}")
+    lines.append(f"- **simulated** {_fmt(final.get('time'))} s, {summary.get('steps')} steps, "
+                 f"{summary.get('samples')} samples")
+    if "failure" in summary:
+        fl = summary["failure"]
+        lines.append(f"- **stopped** at t = {_fmt(fl.get('time'))} s: {fl.get('reason')}")
+    for key in ("max_abs_distance_error", "max_abs_squared_error", "mu_hat_error", "centroid_speed",
+                "angular_speed", "max_speed", "time_to_1pct"):
+        if final.get(key) is not None:
+            lines.append(f"- {key}: {_fmt(final[key])}")
+    if final.get("speeds") is not None and len(final["speeds"]) <= PER_AGENT_LIMIT:
+        lines.append("- speeds: " + ", ".join(f"{i + 1}: {_fmt(s)}" for i, s in enumerate(final["speeds"])))
+    if "tracking" in summary:
+        lines.append(f"- tracking: {_fmt(summary['tracking'])}")
+    exp = summary.get("expect") or []
+    if exp:
+        lines += ["", "| | metric | condition | value |", "|---|---|---|---|"]
+        for e in exp:
+            cond = " ".join(f"{k} {e[k]}" for k in ("below", "above", "near", "tol", "equals") if k in e)
+            value = e.get("error") or _fmt(e.get("value"))
+            lines.append(f"| {'pass' if e.get('passed') else '**FAIL**'} | {e.get('metric')} | {cond} | {value} |")
+    return "\n".join(lines) + "\n"
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def _ui(points: float) -> float:
+    """A radius in UI points (constant on screen, whatever the scene's scale)."""
+    return -abs(points)
+
+
+@dataclass
+class _Layout:
+    """What the default blueprint shows, decided from the scenario before the first sample."""
+
+    planar: bool
+    estimator: bool
+    motion: bool
+    second_order: bool
+    vehicles: bool
+    per_agent: bool
+    energy: bool
+    p0: np.ndarray
+    scale: float
+    extra_views: list[str] = field(default_factory=list)
+
+
+class Recorder:
+    """Writes ``recording.rrd`` as blocks arrive; ``close(summary)`` finishes the file.
+
+    Cheap by construction: per block one ``send_columns`` per entity with arrays computed by
+    numpy over the whole block, no Python loop over samples.
+    """
+
+    def __init__(self, built: Built, path: str | Path, *, blueprint: bool = True):
+        from testbed.scenario import resolved_dict
+
+        self.built = built
+        self.path = Path(path)
+        scn = built.scenario
+        f = built.formation
+        law = built.law
+        self.n, self.m, self.E = f.n, f.dimension, f.graph.num_edges
+        self.tails = np.asarray(f.graph.tails)
+        self.heads = np.asarray(f.graph.heads)
+        self.d = np.asarray(f.d_head, dtype=np.float64)
+        self.shape = np.asarray(f.shape, dtype=np.float64)
+        self.mu = np.asarray(f.mismatch, dtype=np.float64)
+        self.edge_names = f.graph.edge_names()
+        self.colors = agent_colors(self.n)
+        self.per_agent = self.n <= PER_AGENT_LIMIT
+        self.second_order = getattr(law, "order", 2) == 2
+        self.estimator = law.mu_hat(law.initial_state()) is not None
+        speeds = built.analysis.get("predicted_speeds")
+        self.speed_targets = None if speeds is None else np.asarray(speeds, dtype=np.float64)
+        self.vehicles = scn.plant not in ("ideal", None)
+        self.trails = bool(getattr(scn.record, "trails", True))
+        expected = self._expected_samples()
+        self.trail_stride = max(1, math.ceil(self.n * expected / TRAIL_BUDGET))
+        self.world_stride = max(1, math.ceil(max(self.E, 1) * expected / SEGMENT_BUDGET))
+        self.samples = 0  # samples received so far (the index of the next one)
+        self.t_first: float | None = None
+        self.t_last: float | None = None
+        self._extras_styled: set[str] = set()
+        self._trail_last: dict[str, np.ndarray] = {}
+        self.closed = False
+
+        self.rec = rr.RecordingStream(
+            APPLICATION_ID, recording_id=recording_id(scn.name, scn.initial.seed), send_properties=False
+        )
+        self.rec.set_log_time_enabled(False)
+        self.rec.set_log_tick_enabled(False)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        layout = _Layout(
+            planar=self.m == 2, estimator=self.estimator, motion=self.speed_targets is not None,
+            second_order=self.second_order, vehicles=self.vehicles, per_agent=self.per_agent,
+            energy=self._has_energy(), p0=np.asarray(built.p0, dtype=np.float64),
+            scale=float(self.d.max(initial=1.0)),
+        )
+        self.rec.save(self.path, default_blueprint=default_blueprint(layout) if blueprint else None)
+        self.rec.send_recording_name(f"{scn.name} (seed {scn.initial.seed})")
+        self._log_static(yaml.safe_dump(resolved_dict(scn), sort_keys=False), analysis_markdown(built))
+        self.rec.flush()
+
+    # -- setup --------------------------------------------------------------------------------
+
+    def _has_energy(self) -> bool:
+        """Whether the law gives a Lyapunov function here (NaN at the start means never)."""
+        law = self.built.law
+        with np.errstate(all="ignore"):
+            try:
+                V = law.lyapunov(np.asarray(self.built.p0), np.asarray(self.built.v0), law.initial_state())
+            except Exception:  # a law without one: nothing to plot
+                return False
+        return bool(np.isfinite(V))
+
+    def _expected_samples(self) -> int:
+        from testbed.run import default_record_every
+
+        scn = self.built.scenario
+        steps = max(1, round(scn.sim.duration / scn.sim.dt))
+        return steps // default_record_every(scn) + 2
+
+    def _log_static(self, scenario_yaml: str, analysis_md: str) -> None:
+        rec = self.rec
+        n, m = self.n, self.m
+        labels = [str(i + 1) for i in range(n)]
+        rec.log("scenario", rr.TextDocument(scenario_yaml, media_type="text/plain"), static=True)
+        rec.log("analysis", rr.TextDocument(analysis_md, media_type="text/markdown"), static=True)
+        rec.log("world/agents", rr.Points3D.from_fields(
+            colors=self.colors, labels=labels, radii=_ui(5.0 if n <= 20 else 3.0), show_labels=self.per_agent,
+        ), static=True)
+        if self.trails:
+            rec.log("world/trails", rr.LineStrips3D.from_fields(colors=self.colors, radii=_ui(0.75)), static=True)
+        rec.log("world/edges", rr.LineStrips3D.from_fields(radii=_ui(1.5)), static=True)
+        rec.log("world/desired", rr.LineStrips3D.from_fields(colors=[GHOST], radii=_ui(0.75)), static=True)
+        # start: a cross per agent, arms along each axis, 3 % of the largest desired distance
+        p0 = _pad3(np.asarray(self.built.p0, dtype=np.float64))
+        arm = 0.03 * float(self.d.max(initial=1.0))
+        eye = np.eye(3, dtype=np.float32)[:m] * arm
+        strips = np.stack([p0[:, None, :] - eye[None], p0[:, None, :] + eye[None]], axis=2).reshape(n * m, 2, 3)
+        rec.log("world/start", rr.LineStrips3D(strips, colors=np.repeat(self.colors, m, axis=0), radii=_ui(1.0)),
+                static=True)
+        ecol = edge_colors(self.E)
+        if self.per_agent:
+            for k, name in enumerate(self.edge_names):
+                c = ecol[k]
+                rec.log(f"errors/squared/{name}", rr.SeriesLines(colors=c, names=f"e {name}", widths=1.5), static=True)
+                rec.log(f"errors/distance/{name}", rr.SeriesLines(colors=c, names=f"|z| - d {name}", widths=1.5),
+                        static=True)
+                if self.estimator:
+                    rec.log(f"estimator/mu_hat/{name}", rr.SeriesLines(colors=c, names=f"mu_hat {name}", widths=2.0),
+                            static=True)
+                    rec.log(f"estimator/mu/{name}", rr.SeriesLines(colors=[*c, 150], names=f"mu {name}", widths=0.75),
+                            static=True)
+            for i in range(n):
+                c = self.colors[i]
+                rec.log(f"speed/{i + 1}", rr.SeriesLines(colors=c, names=f"speed {i + 1}", widths=1.5), static=True)
+                if self.speed_targets is not None:
+                    rec.log(f"motion/speed_target/{i + 1}",
+                            rr.SeriesLines(colors=[*c, 150], names=f"target {i + 1}", widths=0.75), static=True)
+                if self.second_order:
+                    rec.log(f"accel/{i + 1}/desired", rr.SeriesLines(
+                        colors=list(AXIS_COLORS[:m]), names=[f"{i + 1} {a} desired" for a in AXES[:m]],
+                        widths=[1.0] * m), static=True)
+        else:
+            summaries = {
+                "speed/max": ((220, 0, 0), "max speed"), "speed/mean": ((0, 0, 0), "mean speed"),
+                "speed/min": ((0, 0, 230), "min speed"),
+                "errors/squared/max_abs": ((220, 0, 0), "max |e_k|"),
+                "errors/distance/max_abs": ((220, 0, 0), "max ||z_k|| - d_k|"),
+                "errors/distance/rms": ((0, 0, 230), "rms (||z_k|| - d_k)"),
+            }
+            if self.estimator:
+                summaries["estimator/mu_hat_error/max_abs"] = ((148, 103, 189), "max |mu_hat_k - mu_k|")
+            if self.second_order:
+                summaries["accel/desired/max_norm"] = ((0, 0, 0), "max ||a_desired||")
+            for path, (c, name) in summaries.items():
+                rec.log(path, rr.SeriesLines(colors=c, names=name, widths=1.5), static=True)
+        rec.log("energy/V", rr.SeriesLines(colors=(0, 0, 0), names="V (Lyapunov)", widths=1.5), static=True)
+
+    def _style_extras(self, keys: Sequence[str]) -> None:
+        """Static styles for the vehicle entities, the first time each key shows up."""
+        rec = self.rec
+        n, m = self.n, self.m
+        new = [k for k in keys if k not in self._extras_styled]
+        for key in new:
+            self._extras_styled.add(key)
+            if key == "accel_tracked" and self.per_agent:
+                for i in range(n):
+                    rec.log(f"accel/{i + 1}/tracked", rr.SeriesLines(
+                        colors=list(AXIS_COLORS[:m]), names=[f"{i + 1} {a} tracked" for a in AXES[:m]],
+                        widths=[2.0] * m), static=True)
+            elif key == "accel_tracked":
+                rec.log("accel/tracking_error/max_norm", rr.SeriesLines(
+                    colors=(220, 0, 0), names="max ||a_tracked - a_desired||", widths=1.5), static=True)
+            elif key == "gap" and self.per_agent:
+                for i in range(n):
+                    rec.log(f"tracking/gap_to_ideal/{i + 1}", rr.SeriesLines(
+                        colors=self.colors[i], names=f"gap {i + 1}", widths=1.5), static=True)
+            elif key == "gap":
+                rec.log("tracking/gap_to_ideal/max", rr.SeriesLines(colors=(220, 0, 0), names="max gap"), static=True)
+                rec.log("tracking/gap_to_ideal/mean", rr.SeriesLines(colors=(0, 0, 0), names="mean gap"), static=True)
+            elif key == "ideal_p":
+                rec.log("world/ideal/agents", rr.Points3D.from_fields(
+                    colors=np.concatenate([self.colors, np.full((n, 1), 110, np.uint8)], axis=1),
+                    radii=_ui(3.5)), static=True)
+                if self.trails:
+                    rec.log("world/ideal/trails", rr.LineStrips3D.from_fields(
+                        colors=np.concatenate([self.colors, np.full((n, 1), 90, np.uint8)], axis=1),
+                        radii=_ui(0.5)), static=True)
+            elif key == "quat":
+                size = 0.04 * float(self.d.max(initial=1.0))
+                if self.per_agent:
+                    for i in range(n):
+                        rec.log(f"world/vehicles/{i + 1}", rr.Transform3D.from_fields(axis_length=2.0 * size),
+                                static=True)
+                        rec.log(f"world/vehicles/{i + 1}/body", rr.Boxes3D(
+                            half_sizes=[size, size, 0.3 * size], colors=self.colors[i], fill_mode="solid"),
+                            static=True)
+                else:
+                    rec.log("world/vehicles", rr.Boxes3D.from_fields(
+                        half_sizes=[[size, size, 0.3 * size]], colors=self.colors, fill_mode="solid"), static=True)
+        if new:
+            self.rec.flush(timeout_sec=0.0)
+
+    # -- per block ----------------------------------------------------------------------------
+
+    def on_block(self, block: Block) -> None:
+        K = len(block)
+        if K == 0 or self.closed:
+            return
+        rec = self.rec
+        n, m, E = self.n, self.m, self.E
+        t = np.asarray(block.t, dtype=np.float64)
+        if self.t_first is None:
+            self.t_first = float(t[0])
+        self.t_last = float(t[-1])
+        index = self.samples + np.arange(K)
+        self.samples += K
+        tc = [rr.TimeColumn(TIMELINE, duration=t)]
+        send = rec.send_columns
+        if block.extras:
+            self._style_extras(list(block.extras))
+
+        with np.errstate(all="ignore"):
+            p = np.asarray(block.p, dtype=np.float64)
+            P = _pad3(p)
+            lengths = np.full(K, n)
+            send("world/agents", indexes=tc, columns=rr.Points3D.columns(positions=P.reshape(-1, 3)).partition(lengths))
+            if self.trails:
+                self._send_trail("world/trails", P, t, index)
+            # edges coloured by relative distance error, and the desired shape at its best fit
+            z = p[:, self.tails] - p[:, self.heads]
+            dist = np.sqrt(np.einsum("kej,kej->ke", z, z))
+            d_err = dist - self.d
+            wsel = index % self.world_stride == 0
+            if wsel.any() and E:
+                Pw = P[wsel]
+                Kw = Pw.shape[0]
+                strips = np.stack([Pw[:, self.tails], Pw[:, self.heads]], axis=2).reshape(-1, 2, 3)
+                cols = error_colors(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1, 3)
+                tw = [rr.TimeColumn(TIMELINE, duration=t[wsel])]
+                elen = np.full(Kw, E)
+                send("world/edges", indexes=tw,
+                     columns=rr.LineStrips3D.columns(strips=strips, colors=cols).partition(elen))
+                ghost = _pad3(best_fit_shape(self.shape, p[wsel]))
+                gstrips = np.stack([ghost[:, self.tails], ghost[:, self.heads]], axis=2).reshape(-1, 2, 3)
+                send("world/desired", indexes=tw, columns=rr.LineStrips3D.columns(strips=gstrips).partition(elen))
+
+            e = np.asarray(block.squared_errors, dtype=np.float64)
+            v = np.asarray(block.v, dtype=np.float64)
+            speed = np.sqrt(np.einsum("kij,kij->ki", v, v))
+            u = np.asarray(block.output, dtype=np.float64)
+            if self.per_agent:
+                for k, name in enumerate(self.edge_names):
+                    send(f"errors/squared/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=e[:, k]))
+                    send(f"errors/distance/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=d_err[:, k]))
+                for i in range(n):
+                    send(f"speed/{i + 1}", indexes=tc, columns=rr.Scalars.columns(scalars=speed[:, i]))
+                if block.mu_hat is not None:
+                    mu_hat = np.asarray(block.mu_hat, dtype=np.float64)
+                    for k, name in enumerate(self.edge_names):
+                        send(f"estimator/mu_hat/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=mu_hat[:, k]))
+                if self.second_order:
+                    for i in range(n):
+                        send(f"accel/{i + 1}/desired", indexes=tc, columns=rr.Scalars.columns(scalars=u[:, i]))
+            else:
+                send("speed/max", indexes=tc, columns=rr.Scalars.columns(scalars=speed.max(axis=1)))
+                send("speed/mean", indexes=tc, columns=rr.Scalars.columns(scalars=speed.mean(axis=1)))
+                send("speed/min", indexes=tc, columns=rr.Scalars.columns(scalars=speed.min(axis=1)))
+                if E:
+                    send("errors/squared/max_abs", indexes=tc, columns=rr.Scalars.columns(scalars=np.abs(e).max(axis=1)))
+                    send("errors/distance/max_abs", indexes=tc,
+                         columns=rr.Scalars.columns(scalars=np.abs(d_err).max(axis=1)))
+                    send("errors/distance/rms", indexes=tc,
+                         columns=rr.Scalars.columns(scalars=np.sqrt(np.mean(d_err * d_err, axis=1))))
+                if block.mu_hat is not None and E:
+                    err = np.abs(np.asarray(block.mu_hat, dtype=np.float64) - self.mu).max(axis=1)
+                    send("estimator/mu_hat_error/max_abs", indexes=tc, columns=rr.Scalars.columns(scalars=err))
+                if self.second_order:
+                    send("accel/desired/max_norm", indexes=tc,
+                         columns=rr.Scalars.columns(scalars=np.sqrt(np.einsum("kij,kij->ki", u, u)).max(axis=1)))
+            V = np.asarray(block.lyapunov, dtype=np.float64)
+            ok = np.isfinite(V)
+            if ok.any():
+                send("energy/V", indexes=[rr.TimeColumn(TIMELINE, duration=t[ok])],
+                     columns=rr.Scalars.columns(scalars=V[ok]))
+            self._send_extras(block, tc, t, index, u)
+        if self.samples == K:  # the first block: the constant references start here
+            self._send_references(self.t_first)
+        rec.flush(timeout_sec=0.0)  # start writing now: a run killed later keeps this block
+
+    def _send_extras(self, block: Block, tc: list[Any], t: FloatArray, index: np.ndarray, u: FloatArray) -> None:
+        x = block.extras
+        if not x:
+            return
+        send = self.rec.send_columns
+        n = self.n
+        K = len(t)
+        if "accel_tracked" in x:
+            a = np.asarray(x["accel_tracked"], dtype=np.float64)
+            if self.per_agent:
+                for i in range(n):
+                    send(f"accel/{i + 1}/tracked", indexes=tc, columns=rr.Scalars.columns(scalars=a[:, i]))
+            else:
+                diff = a - u
+                send("accel/tracking_error/max_norm", indexes=tc,
+                     columns=rr.Scalars.columns(scalars=np.sqrt(np.einsum("kij,kij->ki", diff, diff)).max(axis=1)))
+        if "gap" in x:
+            gap = np.asarray(x["gap"], dtype=np.float64).reshape(K, n)
+            if self.per_agent:
+                for i in range(n):
+                    send(f"tracking/gap_to_ideal/{i + 1}", indexes=tc, columns=rr.Scalars.columns(scalars=gap[:, i]))
+            else:
+                send("tracking/gap_to_ideal/max", indexes=tc, columns=rr.Scalars.columns(scalars=gap.max(axis=1)))
+                send("tracking/gap_to_ideal/mean", indexes=tc, columns=rr.Scalars.columns(scalars=gap.mean(axis=1)))
+        if "ideal_p" in x:
+            Q = _pad3(np.asarray(x["ideal_p"], dtype=np.float64))
+            lengths = np.full(K, n)
+            send("world/ideal/agents", indexes=tc,
+                 columns=rr.Points3D.columns(positions=Q.reshape(-1, 3)).partition(lengths))
+            if self.trails:
+                self._send_trail("world/ideal/trails", Q, t, index)
+        if "quat" in x:
+            q = np.asarray(x["quat"], dtype=np.float64).reshape(K, n, 4)
+            xyzw = np.concatenate([q[..., 1:], q[..., :1]], axis=-1).astype(np.float32)  # MuJoCo wxyz -> xyzw
+            P = _pad3(np.asarray(block.p, dtype=np.float64))
+            if self.per_agent:
+                for i in range(n):
+                    send(f"world/vehicles/{i + 1}", indexes=tc,
+                         columns=rr.Transform3D.columns(translation=P[:, i], quaternion=xyzw[:, i]))
+            else:
+                send("world/vehicles", indexes=tc, columns=rr.Boxes3D.columns(
+                    centers=P.reshape(-1, 3), quaternions=xyzw.reshape(-1, 4)).partition(np.full(K, n)))
+
+    def _send_trail(self, entity: str, P: np.ndarray, t: FloatArray, index: np.ndarray) -> None:
+        """Each sample (every ``trail_stride``-th) adds one segment per agent from the previous one.
+
+        The blueprint shows the segments from the start up to the time cursor, so the trail grows
+        with the cursor and never lags the agent.
+        """
+        sel = index % self.trail_stride == 0
+        if not sel.any():
+            return
+        pts, ts = P[sel], t[sel]
+        last = self._trail_last.get(entity)
+        if last is not None:
+            pts = np.concatenate([last[None], pts])
+        else:
+            ts = ts[1:]
+        self._trail_last[entity] = pts[-1].copy()
+        if ts.size == 0:
+            return
+        n = pts.shape[1]
+        strips = np.stack([pts[:-1], pts[1:]], axis=2).reshape(-1, 2, 3)  # (K, n, 2, 3) -> (K n, 2, 3)
+        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=ts)],
+                              columns=rr.LineStrips3D.columns(strips=strips).partition(np.full(ts.size, n)))
+
+    def _send_references(self, t: float | None) -> None:
+        """The constant references (mu, the predicted speeds) at one time; drawn as lines between."""
+        if t is None or not self.per_agent:
+            return
+        tc = [rr.TimeColumn(TIMELINE, duration=[t])]
+        if self.estimator:
+            for k, name in enumerate(self.edge_names):
+                self.rec.send_columns(f"estimator/mu/{name}", indexes=tc,
+                                      columns=rr.Scalars.columns(scalars=self.mu[k : k + 1]))
+        if self.speed_targets is not None:
+            for i in range(self.n):
+                self.rec.send_columns(f"motion/speed_target/{i + 1}", indexes=tc,
+                                      columns=rr.Scalars.columns(scalars=self.speed_targets[i : i + 1]))
+
+    # -- the end ------------------------------------------------------------------------------
+
+    def close(self, summary: Mapping[str, Any] | None) -> None:
+        """Write the summary document and the references' last point, flush and finish the file."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            if self.t_last is not None and self.t_last != self.t_first:
+                self._send_references(self.t_last)
+            self.rec.log("summary", rr.TextDocument(summary_markdown(summary), media_type="text/markdown"),
+                         static=True)
+            self.rec.flush()
+        finally:
+            self.rec.disconnect()  # finishes the file (footer with the chunk manifest)
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close(None)
+
+
+# -- the default layout -------------------------------------------------------------------------
+
+
+def _view_id(name: str) -> uuid.UUID:
+    return uuid.uuid5(NAMESPACE, f"blueprint/{name}")
+
+
+def _fixed_ids(container: Any, prefix: str = "root") -> None:
+    """Deterministic blueprint ids (the SDK draws random ones), so two files of one run agree."""
+    container.id = _view_id(prefix)
+    for i, child in enumerate(getattr(container, "contents", None) or []):
+        if hasattr(child, "id"):
+            _fixed_ids(child, f"{prefix}/{i}")
+
+
+def default_blueprint(layout: _Layout) -> rrb.Blueprint:
+    """The world view beside a grid of time series, with the text documents in tabs behind it."""
+    trails_range = rrb.VisibleTimeRanges(rrb.VisibleTimeRange(
+        TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()))
+    overrides: dict[str, Any] = {"world/trails": trails_range, "world/ideal/trails": trails_range}
+    eye = None
+    if layout.planar:
+        c = layout.p0.mean(axis=0)
+        span = float(np.ptp(layout.p0, axis=0).max(initial=0.0)) + 2.0 * layout.scale
+        eye = rrb.EyeControls3D(position=[c[0], c[1] - 0.02 * span, 1.3 * span], look_target=[c[0], c[1], 0.0],
+                                eye_up=[0.0, 0.0, 1.0])
+    world = rrb.Spatial3DView(
+        origin="world", name="world", overrides=overrides, eye_controls=eye,
+        background=rrb.Background(kind="GradientBright"),
+    )
+    white = rrb.archetypes.PlotBackground(color=[255, 255, 255], show_grid=True)
+    legend = rrb.PlotLegend(visible=False)  # colours match the world view; hover a line for its name
+
+    def series(name: str, contents: str | list[str]) -> rrb.TimeSeriesView:
+        return rrb.TimeSeriesView(origin="/", contents=contents, name=name, background=white, plot_legend=legend)
+
+    plots = [series("speeds" + (" (thin: predicted)" if layout.motion else ""), ["speed/**", "motion/**"]),
+             series("squared errors e_k", "errors/squared/**")]
+    if layout.estimator:
+        plots.append(series("mu_hat (thin: mu)", "estimator/**"))
+    plots.append(series("distance errors ||z_k|| - d_k", "errors/distance/**"))
+    if layout.energy:
+        plots.append(series("Lyapunov function V", "energy/**"))
+    if layout.second_order:
+        if layout.per_agent:
+            what = "desired (thin) and tracked" if layout.vehicles else "desired"
+            plots.append(series(f"acceleration of agent 1: {what}", "accel/1/**"))
+        else:
+            plots.append(series("acceleration", "accel/**"))
+    if layout.vehicles:
+        plots.append(series("gap to the ideal twin", "tracking/**"))
+    half = (len(plots) + 1) // 2
+    grid = rrb.Horizontal(rrb.Vertical(*plots[:half]), rrb.Vertical(*plots[half:]), name="time series")
+    docs = [rrb.TextDocumentView(origin=name, name=name) for name in ("summary", "analysis", "scenario")]
+    left = rrb.Tabs(world, *docs, active_tab=0, name="world")
+    root = rrb.Horizontal(left, grid, column_shares=[1.1, 1.0])
+    _fixed_ids(root)
+    for v in [world, *docs, *plots]:
+        v.id = _view_id(f"view/{v.name}")
+    return rrb.Blueprint(root, rrb.TimePanel(play_state="following", state="collapsed"), collapse_panels=True)
+
+
+# -- reading a recording back -------------------------------------------------------------------
+
+
+@dataclass
+class RecordingData:
+    """A recording read back: temporal components per entity (times in seconds) and static ones."""
+
+    temporal: dict[str, dict[str, tuple[np.ndarray, list[Any]]]]
+    static: dict[str, dict[str, Any]]
+    recording_id: str | None
+    application_id: str | None
+
+    @property
+    def entities(self) -> list[str]:
+        return sorted(set(self.temporal) | set(self.static))
+
+    def times(self, entity: str, component: str = "Scalars:scalars") -> np.ndarray:
+        return self.temporal[entity][component][0]
+
+    def scalars(self, entity: str) -> tuple[np.ndarray, np.ndarray]:
+        """(t (K,), values (K,) or (K, k)) of a Scalars entity."""
+        t, rows = self.temporal[entity]["Scalars:scalars"]
+        vals = np.asarray(rows, dtype=np.float64)
+        return t, vals[:, 0] if vals.ndim == 2 and vals.shape[1] == 1 else vals
+
+    def positions(self, entity: str) -> tuple[np.ndarray, np.ndarray]:
+        """(t (K,), positions (K, n, 3)) of a Points3D entity with n points per row."""
+        t, rows = self.temporal[entity]["Points3D:positions"]
+        return t, np.asarray(rows, dtype=np.float64)
+
+    def text(self, entity: str) -> str | None:
+        doc = self.static.get(entity, {}).get("TextDocument:text")
+        return None if doc is None else str(doc[0])
+
+
+def read_recording(path: str | Path) -> RecordingData:
+    """Read the first recording of an .rrd file (complete or cut short) into numpy arrays."""
+    reader = rr.chunk.RrdReader(str(path))
+    stores = reader.recordings()
+    if not stores:
+        raise ValueError(f"{path}: no recording in this file")
+    store = stores[0]
+    temporal: dict[str, dict[str, list[tuple[np.ndarray, list[Any]]]]] = {}
+    static: dict[str, dict[str, Any]] = {}
+    for chunk in reader.stream(store=store).to_chunks():
+        entity = chunk.entity_path.lstrip("/")
+        rb = chunk.to_record_batch()
+        names = [nm for nm in rb.schema.names if ":" in nm and not nm.startswith("rerun.")]
+        if chunk.is_static():
+            comp = static.setdefault(entity, {})
+            for nm in names:
+                comp[nm] = rb.column(nm).to_pylist()[-1]
+            continue
+        if TIMELINE not in rb.schema.names:
+            continue
+        t = rb.column(TIMELINE).cast("int64").to_numpy().astype(np.float64) * 1e-9
+        comp_t = temporal.setdefault(entity, {})
+        for nm in names:
+            comp_t.setdefault(nm, []).append((t, rb.column(nm).to_pylist()))  # type: ignore[attr-defined]
+    merged: dict[str, dict[str, tuple[np.ndarray, list[Any]]]] = {}
+    for entity, comps in temporal.items():
+        merged[entity] = {}
+        for nm, parts in comps.items():  # type: ignore[assignment]
+            t = np.concatenate([pt for pt, _ in parts])
+            rows = [r for _, rs in parts for r in rs]
+            order = np.argsort(t, kind="stable")
+            merged[entity][nm] = (t[order], [rows[i] for i in order])
+    return RecordingData(merged, static, store.recording_id, getattr(store, "application_id", None))
+
+
+__all__ = [
+    "PAPER_COLORS",
+    "PER_AGENT_LIMIT",
+    "RecordingData",
+    "Recorder",
+    "agent_colors",
+    "best_fit_shape",
+    "default_blueprint",
+    "error_colors",
+    "read_recording",
+    "recording_id",
+]
