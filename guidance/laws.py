@@ -119,6 +119,7 @@ class _EdgeLaw:
     formation: Formation
     c1: float = 1.0
     c2: float = 1.0
+    range_bias: FloatArray | None = None  # (n,) m: agent i measures every distance as ||z|| + b_i
     _Bt: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
     _S1: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
     _S2: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
@@ -132,6 +133,11 @@ class _EdgeLaw:
         object.__setattr__(self, "_S2", _matrix_op(g.S2))
         object.__setattr__(self, "_d2_head", self.formation.d2_head)
         object.__setattr__(self, "_mu", self.formation.mismatch.copy())
+        if self.range_bias is not None:
+            b = np.array(self.range_bias, dtype=np.float64)
+            if b.shape != (g.n,):
+                raise ValueError(f"range_bias needs one value per agent ({g.n}), got shape {b.shape}")
+            object.__setattr__(self, "range_bias", b)
 
     @property
     def state_size(self) -> int:
@@ -144,15 +150,30 @@ class _EdgeLaw:
         return None
 
     def _edges(self, p: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """z (E, m) and the heads' errors e (E,)."""
+        """True z (E, m) and the heads' errors e (E,) against d_k² (the paper's e)."""
         z = self._Bt @ p
         return z, np.einsum("ij,ij->i", z, z) - self._d2_head
 
-    def _shape_term(self, z: FloatArray, e_head: FloatArray, tail_offset: FloatArray) -> FloatArray:
-        """Σ_k b_ik z_k e_k^(i) (n, m): tails use e_k + tail_offset_k, heads use e_k."""
-        tail = z * (e_head + tail_offset)[:, None]
-        head = z * e_head[:, None]
-        out: FloatArray = self._S1 @ tail + self._S2 @ head
+    def _measure(self, p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """What each end of every edge measures: (z at the tail, z at the head, the tail's own
+        error ||z||² - (d_k² - mu_k) = e_k + mu_k, the head's own error e_k), shapes (E, m) and (E,).
+
+        With a range bias each agent sees every distance longer by its b_i, along the true direction.
+        """
+        z, e = self._edges(p)
+        if self.range_bias is None:
+            return z, z, e + self._mu, e
+        g = self.formation.graph
+        r = np.sqrt(np.einsum("ij,ij->i", z, z))
+        bt, bh = self.range_bias[g.tails], self.range_bias[g.heads]
+        scale_t = 1.0 + bt / np.maximum(r, 1e-300)
+        scale_h = 1.0 + bh / np.maximum(r, 1e-300)
+        d2_tail = self._d2_head - self._mu
+        return z * scale_t[:, None], z * scale_h[:, None], (r + bt) ** 2 - d2_tail, (r + bh) ** 2 - self._d2_head
+
+    def _shape_term(self, z_t: FloatArray, z_h: FloatArray, e_t: FloatArray, e_h: FloatArray) -> FloatArray:
+        """Σ_k b_ik z_k e_k^(i) (n, m) with each agent's own measurement and error."""
+        out: FloatArray = self._S1 @ (z_t * e_t[:, None]) + self._S2 @ (z_h * e_h[:, None])
         return out
 
     def _energy(self, v: FloatArray, e: FloatArray) -> float:
@@ -167,8 +188,8 @@ class GradientLaw(_EdgeLaw):
     order: int = 2
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        return -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu), s[:0]
+        z_t, z_h, e_t, e_h = self._measure(p)
+        return -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         """φ = ½||v||² + c2/4 ||e||² (eq. phi); no Lyapunov function with mismatches."""
@@ -204,10 +225,10 @@ class VelocityEstimatorLaw(_EdgeLaw):
         return s
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu - s)
+        z_t, z_h, e_t, e_h = self._measure(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h)
         v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
-        return u, self.sign * np.einsum("ij,ij->i", z, v_tail)
+        return u, self.sign * np.einsum("ij,ij->i", z_t, v_tail)
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||², with dV/dt = -c1 ||v||²."""
@@ -255,9 +276,9 @@ class GainEstimatorLaw(_EdgeLaw):
         return s
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu - s)
-        return u, self.kappa * (e + self._mu - s)
+        z_t, z_h, e_t, e_h = self._measure(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h)
+        return u, self.kappa * (e_t - s)
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         """eq. (Vh2): [v; e]ᵀ P [v; e] + ½||h||², h = e + mu - mu_hat, Fᵀ P + P F = -2I.
@@ -279,6 +300,39 @@ class GainEstimatorLaw(_EdgeLaw):
         return float(x @ self._P @ x) + 0.5 * float(h @ h)
 
 
+_Op = FloatArray | scipy.sparse.csr_array
+
+
+@dataclass(frozen=True, eq=False)
+class _MotionParts:
+    """Ā z split by who measures: the tails' entries act on z as the tail measures it, the heads'
+    on z as the head does. ``whole`` is the single product used when every agent measures the
+    same z (no range bias)."""
+
+    whole: _Op | None
+    tail: _Op | None
+    head: _Op | None
+
+
+def _motion_parts(graph: Graph, A: FloatArray, split: bool) -> _MotionParts:
+    if not split:
+        return _MotionParts(_matrix_op(A), None, None)
+    at_tail = np.where(graph.S1 > 0, A, 0.0)
+    at_head = np.where(graph.S2 < 0, A, 0.0)
+    if np.any(A - at_tail - at_head != 0):
+        raise ValueError("a range bias needs a distributed motion matrix (entries only on each agent's own edges)")
+    return _MotionParts(None, _matrix_op(at_tail), _matrix_op(at_head))
+
+
+def _motion_term(parts: _MotionParts, z_t: FloatArray, z_h: FloatArray) -> FloatArray:
+    if parts.whole is not None:
+        whole: FloatArray = parts.whole @ z_t
+        return whole
+    assert parts.tail is not None and parts.head is not None
+    out: FloatArray = parts.tail @ z_t + parts.head @ z_h
+    return out
+
+
 AccelerationTerm = Literal["distributed", "full"]
 
 
@@ -298,7 +352,7 @@ class MotionLaw(_EdgeLaw):
     A_a: FloatArray = field(init=False, repr=False)
     A: FloatArray = field(init=False, repr=False)
     exact_distributed: bool = field(init=False, repr=False, default=True)
-    _A_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _A_parts: _MotionParts = field(init=False, repr=False)
     _Av_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -314,12 +368,12 @@ class MotionLaw(_EdgeLaw):
         object.__setattr__(self, "exact_distributed", exact)
         A = control_matrix(A_v, A_a, self.c1)
         object.__setattr__(self, "A", A)
-        object.__setattr__(self, "_A_op", _matrix_op(A))
+        object.__setattr__(self, "_A_parts", _motion_parts(g, A, self.range_bias is not None))
         object.__setattr__(self, "_Av_op", _matrix_op(A_v))
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z, e, self._mu) + self._A_op @ z
+        z_t, z_h, e_t, e_h = self._measure(p)
+        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h)
         return u, s[:0]
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
@@ -337,8 +391,8 @@ class FirstOrderGradientLaw(_EdgeLaw):
     order: int = 1
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        return -self.c2 * self._shape_term(z, e, self._mu), s[:0]
+        z_t, z_h, e_t, e_h = self._measure(p)
+        return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         if np.any(self._mu != 0):
@@ -355,17 +409,17 @@ class FirstOrderMotionLaw(_EdgeLaw):
     name: str = "first-order-motion"
     order: int = 1
     A_v: FloatArray = field(init=False, repr=False)
-    _Av_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
+    _A_parts: _MotionParts = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         A_v = velocity_matrix(self.formation.graph, self.params)
         object.__setattr__(self, "A_v", A_v)
-        object.__setattr__(self, "_Av_op", _matrix_op(A_v))
+        object.__setattr__(self, "_A_parts", _motion_parts(self.formation.graph, A_v, self.range_bias is not None))
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z, e = self._edges(p)
-        return -self.c2 * self._shape_term(z, e, self._mu) + self._Av_op @ z, s[:0]
+        z_t, z_h, e_t, e_h = self._measure(p)
+        return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h), s[:0]
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         _, e = self._edges(p)

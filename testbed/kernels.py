@@ -55,6 +55,8 @@ class KernelLaw:
 
 def kernel_law(law: Law) -> KernelLaw | None:
     """The kernel form of ``law``, or None when the kernels do not cover it (dense A_a)."""
+    if getattr(law, "range_bias", None) is not None:  # per-end measurements: numpy path only
+        return None
     f = law.formation
     g = f.graph
     E = g.num_edges
