@@ -190,23 +190,39 @@ def build_law(scn: Scenario, formation: Formation, file: str) -> tuple[Law, Moti
             raise InputError(f"needs one value per edge ({E}), got {len(g.mu_hat0)}", file=file, field="guidance.mu_hat0")
         mu_hat0 = np.asarray(g.mu_hat0, float)
     params = None
+    bias = range_bias(scn, formation.n, file)
+    common = {"c1": g.c1, "c2": g.c2, "range_bias": bias}
     law: Law
-    if g.law == "gradient":
-        law = GradientLaw(formation, g.c1, g.c2)
-    elif g.law == "estimator-velocity":
-        law = VelocityEstimatorLaw(formation, g.c1, g.c2, mu_hat0=mu_hat0, sign=float(g.estimator_sign))
-    elif g.law == "estimator-gain":
-        law = GainEstimatorLaw(formation, g.c1, g.c2, kappa=1.0 if g.kappa is None else g.kappa, mu_hat0=mu_hat0)
-    elif g.law == "motion":
-        params = motion_parameters(scn, formation, file)
-        assert g.motion is not None
-        law = MotionLaw(formation, g.c1, g.c2, params=params, acceleration_term=g.motion.acceleration_term)
-    elif g.law == "first-order-gradient":
-        law = FirstOrderGradientLaw(formation, g.c1, g.c2)
-    else:
-        params = motion_parameters(scn, formation, file)
-        law = FirstOrderMotionLaw(formation, g.c1, g.c2, params=params)
+    try:
+        if g.law == "gradient":
+            law = GradientLaw(formation, **common)
+        elif g.law == "estimator-velocity":
+            law = VelocityEstimatorLaw(formation, **common, mu_hat0=mu_hat0, sign=float(g.estimator_sign))
+        elif g.law == "estimator-gain":
+            law = GainEstimatorLaw(formation, **common, kappa=1.0 if g.kappa is None else g.kappa, mu_hat0=mu_hat0)
+        elif g.law == "motion":
+            params = motion_parameters(scn, formation, file)
+            assert g.motion is not None
+            law = MotionLaw(formation, **common, params=params, acceleration_term=g.motion.acceleration_term)
+        elif g.law == "first-order-gradient":
+            law = FirstOrderGradientLaw(formation, **common)
+        else:
+            params = motion_parameters(scn, formation, file)
+            law = FirstOrderMotionLaw(formation, **common, params=params)
+    except ValueError as exc:
+        raise InputError(str(exc), file=file, field="sensors.range_bias") from None
     return law, params
+
+
+def range_bias(scn: Scenario, n: int, file: str) -> FloatArray | None:
+    b = scn.sensors.range_bias
+    if b is None:
+        return None
+    if isinstance(b, list):
+        if len(b) != n:
+            raise InputError(f"needs one value per agent ({n}), got {len(b)}", file=file, field="sensors.range_bias")
+        return np.asarray(b, dtype=float)
+    return np.full(n, float(b))
 
 
 def initial_state(scn: Scenario, formation: Formation, rng: np.random.Generator, file: str) -> tuple[FloatArray, FloatArray]:
@@ -299,7 +315,11 @@ def build(scn: Scenario, file: str) -> Built:
         if isinstance(law, MotionLaw):
             analysis["predicted_motion"]["acceleration_term_exact"] = law.exact_distributed
     analysis["warnings"] = _ignored_fields(scn)
-    return Built(scn, formation, law, p0, v0, analysis, rest_rng, params, file)
+    built = Built(scn, formation, law, p0, v0, analysis, rest_rng, params, file)
+    from testbed.vehicles import check_vehicles
+
+    analysis["warnings"] += check_vehicles(built)
+    return built
 
 
 def _ignored_fields(scn: Scenario) -> list[str]:

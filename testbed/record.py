@@ -35,11 +35,12 @@ from __future__ import annotations
 import math
 import uuid
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 import yaml
@@ -55,6 +56,7 @@ TIMELINE = "time"
 PER_AGENT_LIMIT = 50  # above this many agents: summary series instead of one per agent/edge
 TRAIL_BUDGET = 400_000  # trail points over the whole run (decimated in time beyond it)
 SEGMENT_BUDGET = 400_000  # edge and ghost segments over the whole run (decimated beyond it)
+RANGE_FROM = 0.1  # plots' y ranges fit the samples after this fraction of the duration
 NAMESPACE = uuid.UUID("3f9a4c52-4a43-5b0e-9d1b-6f7e1c0a2b11")  # fixed: recording ids from name + seed
 
 # The paper's colours for agents 1-6 (red, green, blue, black, magenta, cyan), darkened where
@@ -136,6 +138,64 @@ def _pad3(a: FloatArray) -> np.ndarray:
     out = np.zeros((*a.shape[:-1], 3), dtype=np.float32)
     out[..., : a.shape[-1]] = a
     return out
+
+
+# -- arrow fast paths ---------------------------------------------------------------------------
+# The SDK's archetype ``.columns()`` converts line strips one Python object per strip (about 10 us
+# each, 0.1 s per block of a 100-agent formation); these build the same Arrow arrays with numpy.
+_F32 = pa.field("item", pa.float32(), nullable=False)
+_VEC3 = pa.list_(_F32, 3)
+_QUAT = pa.list_(_F32, 4)
+_STRIP = pa.list_(pa.field("item", _VEC3, nullable=False))
+_SCALAR_META = {"rerun:archetype": "rerun.archetypes.Scalars", "rerun:component": "Scalars:scalars",
+                "rerun:component_type": "rerun.components.Scalar", "rerun:kind": "data"}
+
+
+class _Arrow:
+    """A ready Arrow array as a component batch."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array: pa.Array):
+        self.array = array
+
+    def as_arrow_array(self) -> pa.Array:
+        return self.array
+
+
+def _vec(a: np.ndarray, size: int = 3) -> pa.Array:
+    flat = pa.array(np.ascontiguousarray(a, dtype=np.float32).reshape(-1))
+    return pa.FixedSizeListArray.from_arrays(flat, type=_VEC3 if size == 3 else _QUAT)
+
+
+def _strips(seg: np.ndarray) -> pa.Array:
+    """(S, L, 3) -> S line strips of L points each."""
+    S, L = seg.shape[0], seg.shape[1]
+    offsets = pa.array(np.arange(S + 1, dtype=np.int32) * L)
+    return pa.ListArray.from_arrays(offsets, _vec(seg.reshape(-1, 3)), type=_STRIP)
+
+
+def rgba32(colors: np.ndarray, alpha: int = 255) -> np.ndarray:
+    """(N, 3) or (N, 4) uint8 -> (N,) uint32 0xRRGGBBAA, Rerun's colour encoding."""
+    c = np.asarray(colors, dtype=np.uint32)
+    a = c[:, 3] if c.shape[1] == 4 else np.uint32(alpha)
+    out: np.ndarray = (c[:, 0] << 24) | (c[:, 1] << 16) | (c[:, 2] << 8) | a
+    return out
+
+
+def _column(descriptor: Any, array: pa.Array, rows: int) -> rr.ComponentColumn:
+    """``rows`` equal partitions of ``array`` (one per sample)."""
+    per_row = len(array) // max(rows, 1)
+    return rr.ComponentColumn(descriptor, _Arrow(array), offsets=np.arange(rows + 1, dtype=np.int32) * per_row)
+
+
+_POSITIONS = rr.Points3D.descriptor_positions()
+_STRIPS = rr.LineStrips3D.descriptor_strips()
+_STRIP_COLORS = rr.LineStrips3D.descriptor_colors()
+_TRANSLATION = rr.Transform3D.descriptor_translation()
+_QUATERNION = rr.Transform3D.descriptor_quaternion()
+_BOX_CENTERS = rr.Boxes3D.descriptor_centers()
+_BOX_QUATERNIONS = rr.Boxes3D.descriptor_quaternions()
 
 
 def _fmt(x: Any) -> str:
@@ -249,9 +309,9 @@ class _Layout:
     vehicles: bool
     per_agent: bool
     energy: bool
-    p0: np.ndarray
+    p0: np.ndarray  # where the camera looks: the start, and the end once the run is over
     scale: float
-    extra_views: list[str] = field(default_factory=list)
+    t_range: tuple[float, float] = (0.0, 1.0)  # the plots' time axis
 
 
 class Recorder:
@@ -292,6 +352,12 @@ class Recorder:
         self.t_last: float | None = None
         self._extras_styled: set[str] = set()
         self._trail_last: dict[str, np.ndarray] = {}
+        self._fields: dict[tuple[str, int], pa.Field] = {}
+        self._offset_cache: dict[tuple[int, int], pa.Array] = {}
+        self._p_last: np.ndarray | None = None
+        # y ranges of the plots over the last 90 % of the run (the default layout's axes)
+        self.range_from = RANGE_FROM * scn.sim.duration
+        self._ranges: dict[str, tuple[float, float]] = {}
         self.closed = False
 
         self.rec = rr.RecordingStream(
@@ -304,8 +370,10 @@ class Recorder:
             planar=self.m == 2, estimator=self.estimator, motion=self.speed_targets is not None,
             second_order=self.second_order, vehicles=self.vehicles, per_agent=self.per_agent,
             energy=self._has_energy(), p0=np.asarray(built.p0, dtype=np.float64),
-            scale=float(self.d.max(initial=1.0)),
+            scale=float(self.d.max(initial=1.0)), t_range=(0.0, float(scn.sim.duration)),
         )
+        self.layout = layout
+        self.blueprint = blueprint
         self.rec.save(self.path, default_blueprint=default_blueprint(layout) if blueprint else None)
         self.rec.send_recording_name(f"{scn.name} (seed {scn.initial.seed})")
         self._log_static(yaml.safe_dump(resolved_dict(scn), sort_keys=False), analysis_markdown(built))
@@ -445,6 +513,7 @@ class Recorder:
         if self.t_first is None:
             self.t_first = float(t[0])
         self.t_last = float(t[-1])
+        self._p_last = np.asarray(block.p[-1], dtype=np.float64)
         index = self.samples + np.arange(K)
         self.samples += K
         tc = [rr.TimeColumn(TIMELINE, duration=t)]
@@ -455,8 +524,7 @@ class Recorder:
         with np.errstate(all="ignore"):
             p = np.asarray(block.p, dtype=np.float64)
             P = _pad3(p)
-            lengths = np.full(K, n)
-            send("world/agents", indexes=tc, columns=rr.Points3D.columns(positions=P.reshape(-1, 3)).partition(lengths))
+            send("world/agents", indexes=tc, columns=[_column(_POSITIONS, _vec(P), K)])
             if self.trails:
                 self._send_trail("world/trails", P, t, index)
             # edges coloured by relative distance error, and the desired shape at its best fit
@@ -470,85 +538,117 @@ class Recorder:
                 strips = np.stack([Pw[:, self.tails], Pw[:, self.heads]], axis=2).reshape(-1, 2, 3)
                 cols = error_colors(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1, 3)
                 tw = [rr.TimeColumn(TIMELINE, duration=t[wsel])]
-                elen = np.full(Kw, E)
-                send("world/edges", indexes=tw,
-                     columns=rr.LineStrips3D.columns(strips=strips, colors=cols).partition(elen))
+                send("world/edges", indexes=tw, columns=[
+                    _column(_STRIPS, _strips(strips), Kw),
+                    _column(_STRIP_COLORS, pa.array(rgba32(cols), type=pa.uint32()), Kw)])
                 ghost = _pad3(best_fit_shape(self.shape, p[wsel]))
                 gstrips = np.stack([ghost[:, self.tails], ghost[:, self.heads]], axis=2).reshape(-1, 2, 3)
-                send("world/desired", indexes=tw, columns=rr.LineStrips3D.columns(strips=gstrips).partition(elen))
+                send("world/desired", indexes=tw, columns=[_column(_STRIPS, _strips(gstrips), Kw)])
 
             e = np.asarray(block.squared_errors, dtype=np.float64)
             v = np.asarray(block.v, dtype=np.float64)
             speed = np.sqrt(np.einsum("kij,kij->ki", v, v))
             u = np.asarray(block.output, dtype=np.float64)
+            mu_hat = None if block.mu_hat is None else np.asarray(block.mu_hat, dtype=np.float64)
+            series: list[tuple[str, str, np.ndarray]] = []  # (entity, plot, values (K,) or (K, m))
             if self.per_agent:
                 for k, name in enumerate(self.edge_names):
-                    send(f"errors/squared/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=e[:, k]))
-                    send(f"errors/distance/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=d_err[:, k]))
-                for i in range(n):
-                    send(f"speed/{i + 1}", indexes=tc, columns=rr.Scalars.columns(scalars=speed[:, i]))
-                if block.mu_hat is not None:
-                    mu_hat = np.asarray(block.mu_hat, dtype=np.float64)
-                    for k, name in enumerate(self.edge_names):
-                        send(f"estimator/mu_hat/{name}", indexes=tc, columns=rr.Scalars.columns(scalars=mu_hat[:, k]))
+                    series.append((f"errors/squared/{name}", "squared", e[:, k]))
+                    series.append((f"errors/distance/{name}", "distance", d_err[:, k]))
+                series += [(f"speed/{i + 1}", "speed", speed[:, i]) for i in range(n)]
+                if mu_hat is not None:
+                    series += [(f"estimator/mu_hat/{name}", "estimator", mu_hat[:, k])
+                               for k, name in enumerate(self.edge_names)]
                 if self.second_order:
-                    for i in range(n):
-                        send(f"accel/{i + 1}/desired", indexes=tc, columns=rr.Scalars.columns(scalars=u[:, i]))
+                    series += [(f"accel/{i + 1}/desired", "accel" if i == 0 else "", u[:, i]) for i in range(n)]
             else:
-                send("speed/max", indexes=tc, columns=rr.Scalars.columns(scalars=speed.max(axis=1)))
-                send("speed/mean", indexes=tc, columns=rr.Scalars.columns(scalars=speed.mean(axis=1)))
-                send("speed/min", indexes=tc, columns=rr.Scalars.columns(scalars=speed.min(axis=1)))
+                series += [("speed/max", "speed", speed.max(axis=1)), ("speed/mean", "speed", speed.mean(axis=1)),
+                           ("speed/min", "speed", speed.min(axis=1))]
                 if E:
-                    send("errors/squared/max_abs", indexes=tc, columns=rr.Scalars.columns(scalars=np.abs(e).max(axis=1)))
-                    send("errors/distance/max_abs", indexes=tc,
-                         columns=rr.Scalars.columns(scalars=np.abs(d_err).max(axis=1)))
-                    send("errors/distance/rms", indexes=tc,
-                         columns=rr.Scalars.columns(scalars=np.sqrt(np.mean(d_err * d_err, axis=1))))
-                if block.mu_hat is not None and E:
-                    err = np.abs(np.asarray(block.mu_hat, dtype=np.float64) - self.mu).max(axis=1)
-                    send("estimator/mu_hat_error/max_abs", indexes=tc, columns=rr.Scalars.columns(scalars=err))
+                    series += [("errors/squared/max_abs", "squared", np.abs(e).max(axis=1)),
+                               ("errors/distance/max_abs", "distance", np.abs(d_err).max(axis=1)),
+                               ("errors/distance/rms", "distance", np.sqrt(np.mean(d_err * d_err, axis=1)))]
+                if mu_hat is not None and E:
+                    series.append(("estimator/mu_hat_error/max_abs", "estimator", np.abs(mu_hat - self.mu).max(axis=1)))
                 if self.second_order:
-                    send("accel/desired/max_norm", indexes=tc,
-                         columns=rr.Scalars.columns(scalars=np.sqrt(np.einsum("kij,kij->ki", u, u)).max(axis=1)))
+                    series.append(("accel/desired/max_norm", "accel", np.sqrt(np.einsum("kij,kij->ki", u, u)).max(axis=1)))
+            series += self._extra_series(block, u)
+            self._send_scalars(t, series)
             V = np.asarray(block.lyapunov, dtype=np.float64)
             ok = np.isfinite(V)
             if ok.any():
                 send("energy/V", indexes=[rr.TimeColumn(TIMELINE, duration=t[ok])],
                      columns=rr.Scalars.columns(scalars=V[ok]))
-            self._send_extras(block, tc, t, index, u)
+                self._track("energy", t[ok], V[ok])
+            self._send_world_extras(block, tc, t, index)
         if self.samples == K:  # the first block: the constant references start here
             self._send_references(self.t_first)
         rec.flush(timeout_sec=0.0)  # start writing now: a run killed later keeps this block
 
-    def _send_extras(self, block: Block, tc: list[Any], t: FloatArray, index: np.ndarray, u: FloatArray) -> None:
-        x = block.extras
-        if not x:
+    def _send_scalars(self, t: FloatArray, series: Sequence[tuple[str, str, np.ndarray]]) -> None:
+        """All scalar series of a block in one Arrow record batch (one chunk per entity).
+
+        One call instead of one ``send_columns`` per entity: about 40 us per series instead of
+        150 us. Values (K,) give one series per entity, (K, m) give m series.
+        """
+        if not series:
             return
-        send = self.rec.send_columns
-        n = self.n
-        K = len(t)
+        K = t.shape[0]
+        fields = [pa.field(TIMELINE, pa.duration("ns"), nullable=False,
+                           metadata={"rerun:index_name": TIMELINE, "rerun:kind": "index"})]
+        arrays = [pa.array(np.round(t * 1e9).astype(np.int64), type=pa.duration("ns"))]
+        for entity, group, values in series:
+            v = np.ascontiguousarray(values, dtype=np.float64)
+            width = 1 if v.ndim == 1 else v.shape[1]
+            key = (entity, width)
+            field = self._fields.get(key)
+            if field is None:
+                field = pa.field(f"/{entity}:Scalars:scalars", pa.list_(pa.float64()),
+                                 metadata={**_SCALAR_META, "rerun:entity_path": f"/{entity}"})
+                self._fields[key] = field
+            fields.append(field)
+            offsets = self._offsets(K, width)
+            arrays.append(pa.ListArray.from_arrays(offsets, pa.array(v.reshape(-1))))
+            if group:
+                self._track(group, t, v)
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields)))
+
+    def _offsets(self, K: int, width: int) -> pa.Array:
+        key = (K, width)
+        if key not in self._offset_cache:
+            self._offset_cache[key] = pa.array(np.arange(K + 1, dtype=np.int32) * width)
+        return self._offset_cache[key]
+
+    def _extra_series(self, block: Block, u: FloatArray) -> list[tuple[str, str, np.ndarray]]:
+        """The time series of the vehicle extras (tracked accelerations, gap to the ideal twin)."""
+        x = block.extras
+        out: list[tuple[str, str, np.ndarray]] = []
+        n, K = self.n, len(block)
         if "accel_tracked" in x:
-            a = np.asarray(x["accel_tracked"], dtype=np.float64)
+            a = np.asarray(x["accel_tracked"], dtype=np.float64).reshape(K, n, -1)
             if self.per_agent:
-                for i in range(n):
-                    send(f"accel/{i + 1}/tracked", indexes=tc, columns=rr.Scalars.columns(scalars=a[:, i]))
+                out += [(f"accel/{i + 1}/tracked", "accel" if i == 0 else "", a[:, i]) for i in range(n)]
             else:
                 diff = a - u
-                send("accel/tracking_error/max_norm", indexes=tc,
-                     columns=rr.Scalars.columns(scalars=np.sqrt(np.einsum("kij,kij->ki", diff, diff)).max(axis=1)))
+                out.append(("accel/tracking_error/max_norm", "accel",
+                            np.sqrt(np.einsum("kij,kij->ki", diff, diff)).max(axis=1)))
         if "gap" in x:
             gap = np.asarray(x["gap"], dtype=np.float64).reshape(K, n)
             if self.per_agent:
-                for i in range(n):
-                    send(f"tracking/gap_to_ideal/{i + 1}", indexes=tc, columns=rr.Scalars.columns(scalars=gap[:, i]))
+                out += [(f"tracking/gap_to_ideal/{i + 1}", "gap", gap[:, i]) for i in range(n)]
             else:
-                send("tracking/gap_to_ideal/max", indexes=tc, columns=rr.Scalars.columns(scalars=gap.max(axis=1)))
-                send("tracking/gap_to_ideal/mean", indexes=tc, columns=rr.Scalars.columns(scalars=gap.mean(axis=1)))
+                out += [("tracking/gap_to_ideal/max", "gap", gap.max(axis=1)),
+                        ("tracking/gap_to_ideal/mean", "gap", gap.mean(axis=1))]
+        return out
+
+    def _send_world_extras(self, block: Block, tc: list[Any], t: FloatArray, index: np.ndarray) -> None:
+        """The ideal twin and the vehicles' attitudes in the world view."""
+        x = block.extras
+        send = self.rec.send_columns
+        n, K = self.n, len(t)
         if "ideal_p" in x:
             Q = _pad3(np.asarray(x["ideal_p"], dtype=np.float64))
-            lengths = np.full(K, n)
-            send("world/ideal/agents", indexes=tc,
-                 columns=rr.Points3D.columns(positions=Q.reshape(-1, 3)).partition(lengths))
+            send("world/ideal/agents", indexes=tc, columns=[_column(_POSITIONS, _vec(Q), K)])
             if self.trails:
                 self._send_trail("world/ideal/trails", Q, t, index)
         if "quat" in x:
@@ -557,11 +657,34 @@ class Recorder:
             P = _pad3(np.asarray(block.p, dtype=np.float64))
             if self.per_agent:
                 for i in range(n):
-                    send(f"world/vehicles/{i + 1}", indexes=tc,
-                         columns=rr.Transform3D.columns(translation=P[:, i], quaternion=xyzw[:, i]))
+                    send(f"world/vehicles/{i + 1}", indexes=tc, columns=[
+                        _column(_TRANSLATION, _vec(P[:, i]), K), _column(_QUATERNION, _vec(xyzw[:, i], 4), K)])
             else:
-                send("world/vehicles", indexes=tc, columns=rr.Boxes3D.columns(
-                    centers=P.reshape(-1, 3), quaternions=xyzw.reshape(-1, 4)).partition(np.full(K, n)))
+                send("world/vehicles", indexes=tc, columns=[
+                    _column(_BOX_CENTERS, _vec(P), K), _column(_BOX_QUATERNIONS, _vec(xyzw, 4), K)])
+
+    def _track(self, group: str, t: FloatArray, values: FloatArray) -> None:
+        """Widen the y range of a plot by the finite values at times after ``range_from``."""
+        late = t >= self.range_from
+        if not late.any():
+            return
+        v = np.asarray(values)[late]
+        v = v[np.isfinite(v)]
+        if v.size == 0:
+            return
+        lo, hi = float(v.min()), float(v.max())
+        if group in self._ranges:
+            a, b = self._ranges[group]
+            lo, hi = min(a, lo), max(b, hi)
+        self._ranges[group] = (lo, hi)
+
+    def plot_ranges(self) -> dict[str, tuple[float, float]]:
+        """The y ranges of the default layout's plots, padded by 8 % (those with data late in the run)."""
+        out = {}
+        for group, (lo, hi) in self._ranges.items():
+            pad = max(0.08 * (hi - lo), 1e-9 * max(abs(lo), abs(hi)), 1e-12)
+            out[group] = (lo - pad, hi + pad)
+        return out
 
     def _send_trail(self, entity: str, P: np.ndarray, t: FloatArray, index: np.ndarray) -> None:
         """Each sample (every ``trail_stride``-th) adds one segment per agent from the previous one.
@@ -584,13 +707,18 @@ class Recorder:
         n = pts.shape[1]
         strips = np.stack([pts[:-1], pts[1:]], axis=2).reshape(-1, 2, 3)  # (K, n, 2, 3) -> (K n, 2, 3)
         self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=ts)],
-                              columns=rr.LineStrips3D.columns(strips=strips).partition(np.full(ts.size, n)))
+                              columns=[_column(_STRIPS, _strips(strips), ts.size)])
 
     def _send_references(self, t: float | None) -> None:
         """The constant references (mu, the predicted speeds) at one time; drawn as lines between."""
         if t is None or not self.per_agent:
             return
         tc = [rr.TimeColumn(TIMELINE, duration=[t])]
+        always = np.full(max(self.E, self.n), np.inf)  # the references count for the y ranges whatever t
+        if self.estimator:
+            self._track("estimator", always[: self.E], self.mu)
+        if self.speed_targets is not None:
+            self._track("speed", always[: self.n], self.speed_targets)
         if self.estimator:
             for k, name in enumerate(self.edge_names):
                 self.rec.send_columns(f"estimator/mu/{name}", indexes=tc,
@@ -612,6 +740,13 @@ class Recorder:
                 self._send_references(self.t_last)
             self.rec.log("summary", rr.TextDocument(summary_markdown(summary), media_type="text/markdown"),
                          static=True)
+            if self.blueprint and self.samples:
+                # the same layout, its plots' y axes fitted to the run after its initial transient
+                layout = replace(self.layout, t_range=(self.t_first or 0.0, max(self.t_last or 0.0, 1e-9)),
+                                 p0=self._p_last if self._p_last is not None else self.layout.p0,
+                                 vehicles=self.layout.vehicles or bool(self._extras_styled))
+                self.rec.send_blueprint(default_blueprint(layout, self.plot_ranges()),
+                                        make_active=True, make_default=True)
             self.rec.flush()
         finally:
             self.rec.disconnect()  # finishes the file (footer with the chunk manifest)
@@ -638,17 +773,32 @@ def _fixed_ids(container: Any, prefix: str = "root") -> None:
             _fixed_ids(child, f"{prefix}/{i}")
 
 
-def default_blueprint(layout: _Layout) -> rrb.Blueprint:
-    """The world view beside a grid of time series, with the text documents in tabs behind it."""
+def _eye(layout: _Layout) -> rrb.EyeControls3D | None:
+    """A camera on the formation (from above for planar ones) that follows the agents."""
+    p = _pad3(np.asarray(layout.p0, dtype=np.float64)).astype(np.float64)
+    if not np.isfinite(p).all():
+        return None
+    c = p.mean(axis=0)
+    extent = max(float(np.ptp(p, axis=0).max(initial=0.0)), layout.scale, 1e-9)
+    if layout.planar:
+        offset = np.array([0.0, -0.05, 1.0]) * 2.2 * extent
+    else:
+        offset = np.array([1.0, -1.3, 0.8]) / np.linalg.norm([1.0, -1.3, 0.8]) * 4.0 * extent
+    return rrb.EyeControls3D(position=(c + offset).tolist(), look_target=c.tolist(), eye_up=[0.0, 0.0, 1.0],
+                             tracking_entity="world/agents")
+
+
+def default_blueprint(layout: _Layout, ranges: Mapping[str, tuple[float, float]] | None = None) -> rrb.Blueprint:
+    """The world view beside two columns of time series, with the text documents in tabs behind it.
+
+    ``ranges`` fixes the y axis of a plot (by group: speed, squared, distance, estimator, energy,
+    accel, gap); the recorder passes the ranges of the last 90 % of the run when it closes.
+    """
+    ranges = ranges or {}
     trails_range = rrb.VisibleTimeRanges(rrb.VisibleTimeRange(
         TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()))
     overrides: dict[str, Any] = {"world/trails": trails_range, "world/ideal/trails": trails_range}
-    eye = None
-    if layout.planar:
-        c = layout.p0.mean(axis=0)
-        span = float(np.ptp(layout.p0, axis=0).max(initial=0.0)) + 2.0 * layout.scale
-        eye = rrb.EyeControls3D(position=[c[0], c[1] - 0.02 * span, 1.3 * span], look_target=[c[0], c[1], 0.0],
-                                eye_up=[0.0, 0.0, 1.0])
+    eye = _eye(layout)
     world = rrb.Spatial3DView(
         origin="world", name="world", overrides=overrides, eye_controls=eye,
         background=rrb.Background(kind="GradientBright"),
@@ -656,24 +806,31 @@ def default_blueprint(layout: _Layout) -> rrb.Blueprint:
     white = rrb.archetypes.PlotBackground(color=[255, 255, 255], show_grid=True)
     legend = rrb.PlotLegend(visible=False)  # colours match the world view; hover a line for its name
 
-    def series(name: str, contents: str | list[str]) -> rrb.TimeSeriesView:
-        return rrb.TimeSeriesView(origin="/", contents=contents, name=name, background=white, plot_legend=legend)
+    # the whole run on every plot's time axis (by default the viewer centres a window on the cursor)
+    t0, t1 = layout.t_range
+    axis_x = rrb.TimeAxis(view_range=rr.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seconds=t0), end=rrb.TimeRangeBoundary.absolute(seconds=t1)))
 
-    plots = [series("speeds" + (" (thin: predicted)" if layout.motion else ""), ["speed/**", "motion/**"]),
-             series("squared errors e_k", "errors/squared/**")]
+    def series(name: str, contents: str | list[str], group: str) -> rrb.TimeSeriesView:
+        axis_y = rrb.ScalarAxis(range=ranges[group]) if group in ranges else None
+        return rrb.TimeSeriesView(origin="/", contents=contents, name=name, background=white, plot_legend=legend,
+                                  axis_x=axis_x, axis_y=axis_y)
+
+    plots = [series("speeds" + (" (thin: predicted)" if layout.motion else ""), ["speed/**", "motion/**"], "speed"),
+             series("squared errors e_k", "errors/squared/**", "squared")]
     if layout.estimator:
-        plots.append(series("mu_hat (thin: mu)", "estimator/**"))
-    plots.append(series("distance errors ||z_k|| - d_k", "errors/distance/**"))
+        plots.append(series("mu_hat (thin: mu)", "estimator/**", "estimator"))
+    plots.append(series("distance errors ||z_k|| - d_k", "errors/distance/**", "distance"))
     if layout.energy:
-        plots.append(series("Lyapunov function V", "energy/**"))
+        plots.append(series("Lyapunov function V", "energy/**", "energy"))
     if layout.second_order:
         if layout.per_agent:
             what = "desired (thin) and tracked" if layout.vehicles else "desired"
-            plots.append(series(f"acceleration of agent 1: {what}", "accel/1/**"))
+            plots.append(series(f"acceleration of agent 1: {what}", "accel/1/**", "accel"))
         else:
-            plots.append(series("acceleration", "accel/**"))
+            plots.append(series("acceleration", "accel/**", "accel"))
     if layout.vehicles:
-        plots.append(series("gap to the ideal twin", "tracking/**"))
+        plots.append(series("gap to the ideal twin", "tracking/**", "gap"))
     half = (len(plots) + 1) // 2
     grid = rrb.Horizontal(rrb.Vertical(*plots[:half]), rrb.Vertical(*plots[half:]), name="time series")
     docs = [rrb.TextDocumentView(origin=name, name=name) for name in ("summary", "analysis", "scenario")]
@@ -733,7 +890,7 @@ def read_recording(path: str | Path) -> RecordingData:
         entity = chunk.entity_path.lstrip("/")
         rb = chunk.to_record_batch()
         names = [nm for nm in rb.schema.names if ":" in nm and not nm.startswith("rerun.")]
-        if chunk.is_static():
+        if chunk.is_static:
             comp = static.setdefault(entity, {})
             for nm in names:
                 comp[nm] = rb.column(nm).to_pylist()[-1]

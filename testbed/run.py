@@ -127,7 +127,7 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
         "description": scn.description,
         "scenario_file": file,
         "law": scn.guidance.law,
-        "plant": "ideal" if scn.plant in ("ideal", None) else plant_label(scn.plant),
+        "plant": plant_label(scn.plant),
         "dimension": scn.dimension,
         "agents": formation.n,
         "edges": [[t + 1, h + 1] for t, h in formation.graph.edges],
@@ -152,12 +152,11 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
 
 
 def plant_label(plant: Any) -> str:
-    if isinstance(plant, dict):
-        return str(plant.get("vehicle", "vehicle"))
+    """"ideal", the vehicle name, or "mixed:a+b" for a fleet of several vehicles."""
     if isinstance(plant, list):
-        kinds = sorted({str(p.get("vehicle")) for p in plant if isinstance(p, dict)})
-        return "mixed:" + "+".join(kinds)
-    return str(plant)
+        kinds = sorted({p.vehicle for p in plant})
+        return kinds[0] if len(kinds) == 1 else "mixed:" + "+".join(kinds)
+    return str(getattr(plant, "vehicle", plant))
 
 
 ObserverFactory = Callable[[Built, Plant, Path], Sequence[Observer]]

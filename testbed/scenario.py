@@ -10,6 +10,8 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import types
+import typing
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -17,6 +19,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     ValidationError,
@@ -26,9 +29,18 @@ from pydantic import (
 
 from testbed.errors import InputError, InputErrors
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+def _not_bool(v: Any) -> Any:
+    """YAML reads yes/no/on/off/true as booleans; pydantic would take them as 1.0 and 0.0."""
+    if isinstance(v, bool):
+        raise ValueError(f"expected a number, got the boolean {str(v).lower()}")
+    return v
+
+
+_Num = BeforeValidator(_not_bool)
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Num]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Num]
+Finite = Annotated[float, Field(allow_inf_nan=False), _Num]
 Vector = list[Finite]
 
 
@@ -39,9 +51,29 @@ class _Model(BaseModel):
 # --- formation -------------------------------------------------------------------------------
 
 
+MAX_AGENTS = 1000  # generated shapes beyond this would take minutes (rigidity SVD) or all the memory
+
+
+def _at_most_agents(v: int) -> int:
+    if v > MAX_AGENTS:
+        raise ValueError(f"at most {MAX_AGENTS} agents are supported, got {v}")
+    return v
+
+
+def _seed_ok(v: int) -> int:
+    if v < 0:
+        raise ValueError(f"a seed is a non-negative integer, got {v}")
+    return v
+
+
 class PolygonSpec(_Model):
     sides: Annotated[int, Field(ge=3)]
     side: PositiveFloat
+
+    @field_validator("sides")
+    @classmethod
+    def _not_huge(cls, v: int) -> int:
+        return _at_most_agents(v)
 
 
 class SideSpec(_Model):
@@ -59,6 +91,16 @@ class RandomFrameworkSpec(_Model):
     agents: Annotated[int, Field(ge=2)]
     side: PositiveFloat = 1.0
     seed: int = 0
+
+    @field_validator("agents")
+    @classmethod
+    def _not_huge(cls, v: int) -> int:
+        return _at_most_agents(v)
+
+    @field_validator("seed")
+    @classmethod
+    def _seed(cls, v: int) -> int:
+        return _seed_ok(v)
 
 
 class ShapeSpec(_Model):
@@ -162,6 +204,8 @@ class UniformSpec(_Model):
     def _order(self) -> UniformSpec:
         if not self.high > self.low:
             raise ValueError(f"high ({self.high}) must be greater than low ({self.low})")
+        if not math.isfinite(self.high - self.low):
+            raise ValueError(f"the range high - low overflows ({self.low} to {self.high})")
         return self
 
 
@@ -199,6 +243,11 @@ class InitialSpec(_Model):
     velocities: Literal["zero"] | list[Vector] | RandomVelocities | NormalVelocities = "zero"
     seed: int = 0
 
+    @field_validator("seed")
+    @classmethod
+    def _seed(cls, v: int) -> int:
+        return _seed_ok(v)
+
 
 # --- simulation ------------------------------------------------------------------------------
 
@@ -219,6 +268,64 @@ class SimSpec(_Model):
         if self.dt > self.duration:
             raise ValueError(f"dt ({self.dt}) must not exceed duration ({self.duration})")
         return self
+
+
+# --- vehicles --------------------------------------------------------------------------------
+
+VehicleName = Literal["point-mass", "quadrotor", "vessel", "vessel-underactuated"]
+TrackerName = Literal["inversion", "indi", "geometric", "geometric-indi", "fully-actuated", "underactuated"]
+
+
+class VehicleSpec(_Model):
+    """A group of agents on one kind of vehicle with one tracking controller."""
+
+    vehicle: VehicleName
+    tracker: TrackerName | None = Field(
+        None, description="point-mass: inversion | indi; quadrotor: geometric | geometric-indi; "
+        "vessel: fully-actuated; vessel-underactuated: underactuated (the first is the default)"
+    )
+    params: dict[str, Any] = Field(default_factory=dict, description="vehicle parameters (see README: Vehicles)")
+    gains: dict[str, Any] = Field(default_factory=dict, description="tracking-controller gains")
+    agents: list[Annotated[int, Field(ge=1)]] | None = Field(
+        None, description="agents (from 1) on this vehicle when the plant is a list; default all"
+    )
+    altitude: PositiveFloat | None = Field(None, description="flying vehicles in a planar formation: held altitude, m")
+    heading: Literal["hold", "velocity"] = Field("hold", description="yaw held at its start, or facing the velocity")
+
+
+class TrackingSpec(_Model):
+    rate: PositiveFloat | None = Field(None, description="tracking rate, Hz (default: every physics step)")
+    velocity_gain: PositiveFloat = Field(
+        2.0, description="first-order guidance: the velocity loop's a = k (v_des - v), 1/s"
+    )
+    altitude_stiffness: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D, 1/s²")
+    altitude_damping: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D, 1/s")
+
+
+class SensorSpec(_Model):
+    position_noise: NonNegFloat = Field(0.0, description="std of each measured position coordinate, m")
+    velocity_noise: NonNegFloat = Field(0.0, description="std of each measured velocity coordinate, m/s")
+    range_bias: Finite | list[Finite] | None = Field(
+        None, description="per agent (or one for all), m: every distance it measures reads longer by this"
+    )
+
+
+class GustSpec(_Model):
+    start: NonNegFloat
+    duration: PositiveFloat
+    velocity: Vector = Field(description="wind velocity during the gust, m/s (added to the steady wind)")
+
+
+class WindSpec(_Model):
+    velocity: Vector = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="steady wind, m/s, world frame")
+    gusts: list[GustSpec] = Field(default_factory=list)
+
+
+class WorldSpec(_Model):
+    collide: bool = Field(False, description="agents collide with each other")
+    integrator: Literal["implicitfast", "euler", "rk4", "implicit"] = "implicitfast"
+    density: NonNegFloat | None = Field(None, description="fluid density, kg/m³ (default: the medium's)")
+    viscosity: NonNegFloat | None = Field(None, description="fluid viscosity, Pa s (default: the medium's)")
 
 
 class RecordSpec(_Model):
@@ -263,7 +370,13 @@ class Scenario(_Model):
     formation: FormationSpec
     guidance: GuidanceSpec
     initial: InitialSpec
-    plant: Any = Field("ideal", description="ideal, or a vehicle fleet (see README)")
+    plant: Literal["ideal"] | VehicleSpec | list[VehicleSpec] = Field(
+        "ideal", description="ideal double integrators, one vehicle group, or a list of groups (a mixed fleet)"
+    )
+    tracking: TrackingSpec = TrackingSpec()
+    sensors: SensorSpec = SensorSpec()
+    wind: WindSpec = WindSpec()
+    world: WorldSpec = WorldSpec()
     sim: SimSpec
     record: RecordSpec = RecordSpec()
     expect: list[Expectation] = []
@@ -330,56 +443,383 @@ def _model_of(annotation: Any) -> Any:
     return None
 
 
+_PRIMITIVE_TAGS = frozenset({"float", "int", "str", "bool", "none"})
+
+
+def _is_branch_tag(part: Any) -> bool:
+    """Whether a location part is one of pydantic's union-branch tags rather than a key."""
+    return isinstance(part, str) and (
+        part[:1].isupper() or "[" in part or part in _PRIMITIVE_TAGS or part.startswith(("function-", "constrained-"))
+    )
+
+
 def _clean_loc(loc: tuple[Any, ...]) -> tuple[str | int, ...]:
-    """Drop pydantic's union-branch tags (class names, 'list[...]') from an error location."""
-    out: list[str | int] = []
+    """Drop pydantic's union-branch tags (class names, 'list[...]', 'float') from an error location.
+
+    A fallback for locations the schema walk of :func:`_locate` cannot follow.
+    """
+    return tuple(part for part in loc if not _is_branch_tag(part))
+
+
+# --- describing what a field accepts ------------------------------------------------------------
+
+
+def _is_union(ann: Any) -> bool:
+    return typing.get_origin(ann) in (typing.Union, types.UnionType)
+
+
+def _strip(ann: Any) -> tuple[Any, list[Any]]:
+    """Unwrap Annotated (collecting its metadata) and reduce ``X | None`` to ``X``."""
+    meta: list[Any] = []
+    while True:
+        if typing.get_origin(ann) is Annotated:
+            args = typing.get_args(ann)
+            ann, meta = args[0], [*meta, *args[1:]]
+        elif _is_union(ann) and sum(a is not type(None) for a in typing.get_args(ann)) == 1:
+            ann = next(a for a in typing.get_args(ann) if a is not type(None))
+        else:
+            return ann, meta
+
+
+def _bound(meta: Iterable[Any], name: str) -> Any:
+    for m in meta:
+        for sub in (m, *(getattr(m, "metadata", None) or ())):
+            if getattr(sub, name, None) is not None:
+                return getattr(sub, name)
+    return None
+
+
+def _is_model(ann: Any) -> bool:
+    return isinstance(ann, type) and issubclass(ann, BaseModel)
+
+
+def _join_or(parts: list[str]) -> str:
+    parts = list(dict.fromkeys(parts))
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " or " + parts[-1]
+
+
+def _describe(ann: Any, meta: Iterable[Any] = ()) -> str | None:
+    """What a value of this annotation looks like, for messages ("a positive number", "{low, high}")."""
+    ann, more = _strip(ann)
+    meta = [*meta, *more]
+    if _is_union(ann):
+        parts = [_describe(a) for a in typing.get_args(ann) if a is not type(None)]
+        return _join_or([p for p in parts if p]) if all(parts) else None
+    origin = typing.get_origin(ann)
+    if origin is Literal:
+        return _join_or([repr(v) if isinstance(v, str) else str(v) for v in typing.get_args(ann)])
+    if origin is list:
+        item, item_meta = _strip((typing.get_args(ann) or (Any,))[0])
+        if typing.get_origin(item) is list:
+            inner = _strip((typing.get_args(item) or (Any,))[0])[0]
+            if inner is float:
+                return "a list of [x, y(, z)] rows"
+            if _bound(item_meta, "max_length") == 2 == _bound(item_meta, "min_length"):
+                return "a list of [i, j] pairs"
+            return "a list of rows"
+        if item is float:
+            return "a list of numbers"
+        if item is int:
+            return "a list of integers"
+        if _is_model(item):
+            return f"a list of mappings {_model_form(item)}"
+        return "a list"
+    if _is_model(ann):
+        return _model_form(ann)
+    if ann is bool:
+        return "true or false"
+    if ann is float or ann is int:
+        noun = "number" if ann is float else "integer"
+        gt, ge = _bound(meta, "gt"), _bound(meta, "ge")
+        if gt == 0:
+            return f"a positive {noun}"
+        if ge == 0:
+            return f"a non-negative {noun}"
+        if ge is not None:
+            return f"an integer ≥ {ge}" if ann is int else f"a number ≥ {ge}"
+        return f"a {noun}" if ann is float else "an integer"
+    if ann is str:
+        return "a string"
+    return None
+
+
+def _model_form(model: type[BaseModel]) -> str:
+    """``{uniform: {low, high}}`` for one-key wrappers, else ``{required keys}`` (all keys if none is)."""
+    fields = model.model_fields
+    if len(fields) == 1:
+        name, f = next(iter(fields.items()))
+        inner = _strip(f.annotation)[0]
+        return "{" + name + ": " + (_model_form(inner) if _is_model(inner) else "...") + "}"
+    required = [n for n, f in fields.items() if f.is_required()]
+    return "{" + ", ".join(required or list(fields)) + "}"
+
+
+def _mapping_form(model: type[BaseModel]) -> str:
+    fields = model.model_fields
+    required = [n for n, f in fields.items() if f.is_required()]
+    optional = [n for n in fields if n not in required]
+    if not required:
+        return "a mapping with keys from: " + ", ".join(optional)
+    text = "a mapping with " + ", ".join(required) + (" (required)" if optional else "")
+    return text + (", " + ", ".join(optional) if optional else "")
+
+
+def _show(value: Any) -> str:
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, dict):
+        return "a mapping" if value else "an empty mapping"
+    if isinstance(value, list):
+        return "a list" if value else "an empty list"
+    if isinstance(value, bool):
+        return str(value).lower()
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+# --- following an error location through the schema ---------------------------------------------
+
+
+class _Located:
+    """One pydantic error with its location cleaned of union tags and the schema at that place."""
+
+    def __init__(self, err: Any, model: type[BaseModel]):
+        self.err = err
+        self.kind: str = err["type"]
+        self.input: Any = err.get("input")
+        self.msg: str | None = None  # set when the message is composed here (a collapsed union)
+        loc: list[str | int] = []
+        self.unions: list[tuple[int, str, Any]] = []  # (position in loc, branch tag, union annotation)
+        self.parent: type[BaseModel] | None = None  # the model that holds the last key of loc
+        ann: Any = model
+        meta: list[Any] = []
+        known = True
+        for part in err["loc"]:
+            if not known:
+                if not _is_branch_tag(part):
+                    loc.append(part)
+                continue
+            ann, more = _strip(ann)
+            meta = [*meta, *more]
+            if _is_union(ann):
+                self.unions.append((len(loc), str(part), ann))
+                ann, meta = _branch(ann, str(part)), []
+                known = ann is not None
+                continue
+            loc.append(part)
+            if isinstance(part, int):
+                args = typing.get_args(ann) if typing.get_origin(ann) is list else ()
+                ann, meta = (args[0] if args else None), []
+            elif _is_model(ann):
+                self.parent = ann
+                f = ann.model_fields.get(part)
+                ann, meta = (f.annotation, list(f.metadata)) if f is not None else (None, [])
+            else:
+                ann = None
+            known = ann is not None
+        self.loc: tuple[str | int, ...] = tuple(loc)
+        self.ann: Any = ann if known else None
+        self.meta = meta
+
+
+def _branch(union: Any, tag: str) -> Any:
+    """The member of a union that pydantic's branch tag names (None if it cannot tell)."""
+    for arg in typing.get_args(union):
+        base = _strip(arg)[0]
+        origin = typing.get_origin(base)
+        if _is_model(base) and base.__name__ == tag:
+            return arg
+        if tag.startswith("list[") and origin is list:
+            return arg
+        if tag.startswith("literal[") and origin is Literal:
+            return arg
+        if isinstance(base, type) and tag in (base.__name__, f"constrained-{base.__name__}"):
+            return arg
+    return None
+
+
+_TYPE_MISMATCH = frozenset({
+    "list_type", "model_type", "model_attributes_type", "dict_type", "literal_error", "float_type",
+    "float_parsing", "int_type", "int_parsing", "int_from_float", "string_type", "bool_type", "bool_parsing",
+    "is_instance_of", "none_required", "tuple_type",
+})
+
+
+def _collapse_unions(items: list[_Located], depth: int = 0) -> list[_Located]:
+    """Pydantic reports a failed union once per branch; keep the branches the input was meant for.
+
+    The input "means" a branch when the branch does not reject its type outright and, for a mapping,
+    when at least one of its keys belongs to the branch. When no branch fits, one message says
+    which forms are accepted.
+    """
+    out: list[Any] = []
+    groups: dict[tuple[Any, ...], list[_Located]] = {}
+    for it in items:
+        if len(it.unions) <= depth:
+            out.append(it)
+            continue
+        pos, _, union = it.unions[depth]
+        key = (it.loc[:pos], id(union))
+        if key not in groups:
+            groups[key] = []
+            out.append(key)
+        groups[key].append(it)
+    result: list[_Located] = []
+    for entry in out:
+        if isinstance(entry, _Located):
+            result.append(entry)
+        else:
+            result.extend(_choose_branches(groups[entry], depth))
+    return result
+
+
+_NO_VALUE = object()
+
+
+def _choose_branches(members: list[_Located], depth: int) -> list[_Located]:
+    pos, _, union = members[0].unions[depth]
+    by_tag: dict[str, list[_Located]] = {}
+    for m in members:
+        by_tag.setdefault(m.unions[depth][1], []).append(m)
+    value: Any = _NO_VALUE
+    for m in members:
+        if len(m.loc) == pos:
+            value = m.input
+            break
+        if m.kind in ("missing", "extra_forbidden") and len(m.loc) == pos + 1:
+            value = m.input if m.kind == "missing" else _NO_VALUE
+            if value is not _NO_VALUE:
+                break
+    plausible = []
+    for tag, errs in by_tag.items():
+        if any(len(e.loc) == pos and e.kind in _TYPE_MISMATCH for e in errs):
+            continue
+        if isinstance(value, dict):
+            extra = {e.loc[pos] for e in errs if e.kind == "extra_forbidden" and len(e.loc) == pos + 1}
+            if not value or all(k in extra for k in value):
+                continue
+        plausible.append(tag)
+    if plausible:
+        return _collapse_unions([m for t in plausible for m in by_tag[t]], depth + 1)
+    # no branch fits: one message naming the accepted forms
+    forms = _describe(union) or "one of the accepted forms"
+    members_ = [_strip(a)[0] for a in typing.get_args(union)]
+    keys = [k for b in members_ if _is_model(b) for k in b.model_fields]
+    words = [str(v) for b in members_ if typing.get_origin(b) is Literal for v in typing.get_args(b)]
+    first = members[0]
+    made: list[_Located] = []
+    if isinstance(value, dict) and value:
+        for k in value:
+            close = difflib.get_close_matches(str(k), keys, n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            made.append(_made(first, (*first.loc[:pos], k), f"unknown key '{k}'{hint}; expected {forms}"))
+    else:
+        hint = ""
+        if isinstance(value, str):
+            close = difflib.get_close_matches(value, words + keys, n=1, cutoff=0.6)
+            if close and close[0] in words:
+                hint = f"; did you mean '{close[0]}'?"
+            elif close:
+                form = next(_model_form(b) for b in members_ if _is_model(b) and close[0] in b.model_fields)
+                hint = f"; did you mean {form}?"
+        got = "" if value is _NO_VALUE else f" (got {_show(value)})"
+        made.append(_made(first, first.loc[:pos], f"expected {forms}{got}{hint}"))
+    return made
+
+
+def _made(like: _Located, loc: tuple[str | int, ...], msg: str) -> _Located:
+    it = _Located.__new__(_Located)
+    it.__dict__.update(like.__dict__)
+    it.loc, it.msg, it.unions = loc, msg, []
+    return it
+
+
+# --- the messages -------------------------------------------------------------------------------
+
+_NAME_PATTERN_HELP = "may hold only letters, digits, '_', '.' and '-' (it names the output directory)"
+
+
+def _message(it: _Located, model: type[BaseModel]) -> str:
+    if it.msg is not None:
+        return it.msg
+    err, kind, loc = it.err, it.kind, it.loc
+    if kind == "extra_forbidden":
+        key = str(loc[-1]) if loc else "?"
+        allowed = list(it.parent.model_fields) if it.parent is not None else _allowed_keys(model, loc[:-1])
+        close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+        hint = f"; did you mean '{close[0]}'?" if close else (f"; expected one of: {', '.join(allowed)}" if allowed else "")
+        return f"unknown key '{key}'{hint}"
+    desc = _describe(it.ann, it.meta) if it.ann is not None else None
+    if kind == "missing":
+        return "required field is missing" + (f"; expected {desc}" if desc else "")
+    base = _strip(it.ann)[0] if it.ann is not None else None
+    if kind in ("model_type", "dict_type", "model_attributes_type") and _is_model(base):
+        msg = f"expected {_mapping_form(base)} (got {_show(it.input)})"
+        if isinstance(it.input, str) and it.input in base.model_fields:
+            inner = _strip(base.model_fields[it.input].annotation)[0]
+            msg += f"; did you mean {{{it.input}: {_model_form(inner) if _is_model(inner) else '...'}}}?"
+        return msg
+    msg = str(err["msg"])
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    if kind in ("too_short", "too_long"):
+        msg = msg.replace(" after validation", "")
+        desc_field = _field_description(model, loc)
+        if desc_field:
+            msg += f" ({desc_field})"
+    if kind == "string_pattern_mismatch" and loc == ("name",):
+        msg = _NAME_PATTERN_HELP
+    if kind == "literal_error" and isinstance(it.input, str) and typing.get_origin(base) is Literal:
+        close = difflib.get_close_matches(it.input, [str(v) for v in typing.get_args(base)], n=1, cutoff=0.6)
+        if close:
+            msg += f"; did you mean '{close[0]}'?"
+    if kind != "value_error" and "input" in err:
+        msg += f" (got {_show(err['input'])})"
+    return msg
+
+
+def _field_description(model: type[BaseModel], loc: tuple[str | int, ...]) -> str | None:
+    """The schema description of the deepest named field on ``loc`` that has one."""
+    current: Any = model
+    found = None
     for part in loc:
         if isinstance(part, int):
-            out.append(part)
-        elif isinstance(part, str) and (part[:1].isupper() or "[" in part or part in ("literal['zero']",)):
             continue
-        else:
-            out.append(part)
-    return tuple(out)
+        fields = getattr(_strip(current)[0], "model_fields", None)
+        if not fields or part not in fields:
+            break
+        found = fields[part].description or found
+        current = _model_of(fields[part].annotation)
+    return found
 
 
 def validation_errors(exc: ValidationError, file: str, lines: Mapping[tuple[str | int, ...], int], model: type[BaseModel]) -> InputErrors:
     errors: list[InputError] = []
     seen: set[tuple[tuple[str | int, ...], str]] = set()
-    raw = exc.errors(include_url=False)
-    # For unions, pydantic reports one error per branch; keep those on the deepest location.
-    for err in raw:
-        loc = _clean_loc(tuple(err["loc"]))
-        kind = err["type"]
-        if kind == "extra_forbidden":
-            key = str(loc[-1])
-            allowed = _allowed_keys(model, loc[:-1])
-            close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
-            hint = f"; did you mean '{close[0]}'?" if close else (f"; expected one of: {', '.join(allowed)}" if allowed else "")
-            msg = f"unknown key '{key}'{hint}"
-        elif kind == "missing":
-            msg = "required field is missing"
-        else:
-            msg = err["msg"]
-            if msg.startswith("Value error, "):
-                msg = msg[len("Value error, ") :]
-            if "input" in err and kind not in ("model_type",) and not isinstance(err["input"], dict | list):
-                msg += f" (got {err['input']!r})"
+    items = _collapse_unions([_Located(err, model) for err in exc.errors(include_url=False)])
+    for it in items:
+        loc = it.loc
+        msg = _message(it, model)
         sig = (loc, msg)
         if sig in seen:
             continue
         seen.add(sig)
-        line = None
-        for cut in range(len(loc), -1, -1):
-            if tuple(loc[:cut]) in lines:
-                line = lines[tuple(loc[:cut])]
-                break
-        errors.append(InputError(msg, file=file, field=format_loc(loc) or None, line=line))
-    # union noise: when one location has several messages, the deepest ones say the most
+        errors.append(InputError(msg, file=file, field=format_loc(loc) or None, line=_line_of(lines, loc)))
     return InputErrors(_prune_union_noise(errors))
 
 
+def _line_of(lines: Mapping[tuple[str | int, ...], int], loc: Iterable[str | int]) -> int | None:
+    """The line of ``loc`` or of its nearest enclosing key that the file has."""
+    loc = tuple(loc)
+    for cut in range(len(loc), -1, -1):
+        if loc[:cut] in lines:
+            return lines[loc[:cut]]
+    return None
+
+
 def _prune_union_noise(errors: list[InputError]) -> list[InputError]:
+    """When a location has a message and so do places inside it, the inner ones say the most."""
     if len(errors) <= 1:
         return errors
     fields = [e.field or "" for e in errors]

@@ -350,7 +350,9 @@ class World:
         qvel = d.qvel[ix.qvel]
         yaw = qpos[:, 2]
         c, s = np.cos(yaw), np.sin(yaw)
-        body_velocity = np.stack([c * qvel[:, 0] + s * qvel[:, 1], -s * qvel[:, 0] + c * qvel[:, 1], qvel[:, 2]], axis=1)
+        body_velocity = np.stack(
+            [c * qvel[:, 0] + s * qvel[:, 1], -s * qvel[:, 0] + c * qvel[:, 1], qvel[:, 2]], axis=1
+        )
         return PlanarState(
             position=ix.base[:, :2] + qpos[:, :2],
             yaw=yaw,
@@ -429,7 +431,11 @@ def build_world(
     """
     n = len(agents)
     p0 = np.asarray(initial_positions, dtype=np.float64).reshape(n, 3)
-    v0 = np.zeros((n, 3)) if initial_velocities is None else np.asarray(initial_velocities, dtype=np.float64).reshape(n, 3)
+    v0 = (
+        np.zeros((n, 3))
+        if initial_velocities is None
+        else np.asarray(initial_velocities, dtype=np.float64).reshape(n, 3)
+    )
     yaw0 = np.zeros(n) if initial_yaw is None else np.asarray(initial_yaw, dtype=np.float64).reshape(n)
     if medium not in MEDIUM_FILES:
         raise ValueError(f"unknown medium {medium!r}; choose from {sorted(MEDIUM_FILES)}")

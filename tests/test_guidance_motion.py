@@ -268,14 +268,8 @@ def test_motion_law_at_the_desired_motion(m: int, n: int, seed: int, term: str) 
     shift = rng.normal(size=m) * 10
     u, _ = law.rates(p @ Q.T + shift, v_star @ Q.T, np.zeros(0))
     scale = float(np.abs(accel).max())
-    if m == 3 and np.linalg.det(Q) < 0:
-        accel = -accel  # a reflection reverses the sense of rotation: ω is a pseudo-vector
-        Q_acc = Q
-    else:
-        Q_acc = Q
-    if m == 2 and np.linalg.det(Q) < 0:
-        accel = -accel
-    np.testing.assert_allclose(u, accel @ Q_acc.T, atol=1e-9 * max(1.0, scale))
+    # Q may be a reflection: the law is equivariant under all of O(m)
+    np.testing.assert_allclose(u, accel @ Q.T, atol=1e-9 * max(1.0, scale))
     assert law.lyapunov(p @ Q.T + shift, v_star @ Q.T, np.zeros(0)) == pytest.approx(0.0, abs=1e-18)
     first, _ = FirstOrderMotionLaw(f, params=prm).rates(p @ Q.T + shift, np.zeros_like(p), np.zeros(0))
     np.testing.assert_allclose(first, v_star @ Q.T, atol=1e-9)
@@ -295,10 +289,23 @@ def _simulate_tetrahedron(params: MotionParameters, term: str, seed: int, t_end:
     return x[:12].reshape(4, 3), x[12:].reshape(4, 3)
 
 
-@pytest.mark.parametrize("term", ["distributed", "full"])
-def test_moving_tetrahedron_corrected_parameters(term: str) -> None:
+@pytest.mark.parametrize(
+    ("term", "seed"),
+    [("distributed", 0), ("full", 0), ("distributed", 1)],  # seed 0 settles on the mirror image, 1 does not
+)
+def test_moving_tetrahedron_corrected_parameters(term: str, seed: int) -> None:
     """Theorem rec, the paper's experiment with mu, mu_tilde in U ⊕ W: c1 = c2 = 1, p(0) in [0, 50]³."""
-    p, v = _simulate_tetrahedron(MotionParameters(MU_CORRECTED, MU_TILDE_CORRECTED), term, seed=0)
+    _check_corrected_motion(*_simulate_tetrahedron(MotionParameters(MU_CORRECTED, MU_TILDE_CORRECTED), term, seed))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("term", ["distributed", "full"])
+@pytest.mark.parametrize("seed", [2, 3, 4, 5])
+def test_moving_tetrahedron_more_seeds(term: str, seed: int) -> None:
+    _check_corrected_motion(*_simulate_tetrahedron(MotionParameters(MU_CORRECTED, MU_TILDE_CORRECTED), term, seed))
+
+
+def _check_corrected_motion(p: Array, v: Array) -> None:
     g = shapes.tetrahedron(SIDE).graph
     np.testing.assert_allclose(np.linalg.norm(relative_positions(p, g), axis=1), SIDE, atol=1e-6)
     np.testing.assert_allclose(np.linalg.norm(v, axis=1), [11.110, 11.110, 11.110, 9.186], atol=1e-3)
@@ -307,11 +314,14 @@ def test_moving_tetrahedron_corrected_parameters(term: str) -> None:
     assert fit.residual < 1e-6
     assert np.linalg.norm(fit.centroid_velocity) == pytest.approx(9.186, abs=1e-3)
     assert np.linalg.norm(fit.angular_velocity) == pytest.approx(0.433, abs=1e-3)
-    # ω and v_c point along the tetrahedron's axis, from the base to agent 4 (a right-handed spin
-    # seen from the top, as designed in the body frame), so the top agent only translates
+    # ω and v_c point along the tetrahedron's axis, from the base to agent 4, so the top agent only
+    # translates. From p(0) at random the gradient term may settle on the mirror image (same
+    # distances, in D but not in Z): the body-frame design then spins the other way round
     axis = p[3] - p[:3].mean(axis=0)
     axis /= np.linalg.norm(axis)
-    np.testing.assert_allclose(fit.angular_velocity, 0.25 * np.sqrt(3) * axis, atol=1e-6)
+    pts = shapes.tetrahedron(SIDE).points
+    chirality = np.sign(np.linalg.det(p[1:] - p[0]) * np.linalg.det(pts[1:] - pts[0]))
+    np.testing.assert_allclose(fit.angular_velocity, chirality * 0.25 * np.sqrt(3) * axis, atol=1e-6)
     np.testing.assert_allclose(fit.centroid_velocity, 0.45 * H * axis, atol=1e-5)
     np.testing.assert_allclose(v[3], 0.45 * H * axis, atol=1e-5)
 
@@ -330,13 +340,6 @@ def test_moving_tetrahedron_printed_parameters_distort(term: str) -> None:
     # not what A_v z* predicts for these parameters
     A_v = velocity_matrix(g, params)
     assert np.abs(predicted_speeds(A_v, shapes.tetrahedron(SIDE).points, g) - np.linalg.norm(v, axis=1)).max() > 1
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2, 3])
-def test_moving_tetrahedron_more_seeds(seed: int) -> None:
-    p, v = _simulate_tetrahedron(MotionParameters(MU_CORRECTED, MU_TILDE_CORRECTED), "distributed", seed=seed)
-    np.testing.assert_allclose(np.linalg.norm(v, axis=1), [11.11024, 11.11024, 11.11024, 9.18559], atol=1e-5)
 
 
 @pytest.mark.parametrize("term", ["distributed", "full"])

@@ -51,7 +51,7 @@ def test_every_model_file_is_found() -> None:
 def test_model_compiles_and_steps_10s_quietly_with_zero_input(path: Path) -> None:
     model, data = load(path)
     data.ctrl[:] = 0.0
-    mujoco.mj_step(model, data, nstep=int(round(10.0 / model.opt.timestep)))
+    mujoco.mj_step(model, data, nstep=round(10.0 / model.opt.timestep))
     assert np.all(np.isfinite(data.qpos))
     assert warning_counts(data) == [0] * int(mujoco.mjtWarning.mjNWARNING)
 
@@ -62,7 +62,7 @@ def test_quadrotor_hover_keyframe_holds_1mm_over_2s(path: Path) -> None:
     mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
     start = data.qpos[:3].copy()
     np.testing.assert_allclose(data.ctrl, QuadrotorParams().hover_thrust)
-    steps = int(round(2.0 / model.opt.timestep))
+    steps = round(2.0 / model.opt.timestep)
     drift = 0.0
     for _ in range(20):
         mujoco.mj_step(model, data, nstep=steps // 20)
@@ -176,7 +176,9 @@ def test_vessel_params_equal_the_mjcf(scene: Path) -> None:
     limits = {"force_surge": p.max_force[0], "force_sway": p.max_force[1], "moment_yaw": p.max_force[2]}
     names = [model.actuator(i).name for i in range(model.nu)]
     thrusters = [n for n in names if not n.startswith("damper")]
-    assert thrusters == (["force_surge", "force_sway", "moment_yaw"] if scene == VESSEL_SCENE else ["force_surge", "moment_yaw"])
+    assert thrusters == (
+        ["force_surge", "force_sway", "moment_yaw"] if scene == VESSEL_SCENE else ["force_surge", "moment_yaw"]
+    )
     for name in thrusters:
         np.testing.assert_allclose(model.actuator(name).ctrlrange, [-limits[name], limits[name]])
 
@@ -187,7 +189,7 @@ def test_vessel_steady_speed_matches_fossen_damping(ctrl_index: int, axis: int, 
     p = VesselParams()
     model, data = load(VESSEL_SCENE)
     data.ctrl[ctrl_index] = force
-    mujoco.mj_step(model, data, nstep=int(round(150.0 / model.opt.timestep)))
+    mujoco.mj_step(model, data, nstep=round(150.0 / model.opt.timestep))
     yaw = data.qpos[2]
     c, s = math.cos(yaw), math.sin(yaw)
     body = [c * data.qvel[0] + s * data.qvel[1], -s * data.qvel[0] + c * data.qvel[1], data.qvel[2]]

@@ -76,7 +76,7 @@ def mixer_matrix(params: QuadrotorParams) -> FloatArray:
 
 def _max_scale(base: FloatArray, delta: FloatArray, upper: float) -> FloatArray:
     """Largest s in [0, 1] per row with 0 <= base + s delta <= upper for every rotor; (n,)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         room = np.where(delta > 0.0, (upper - base) / delta, np.where(delta < 0.0, -base / delta, np.inf))
     result: FloatArray = np.clip(np.min(room, axis=1), 0.0, 1.0)
     return result
@@ -92,7 +92,7 @@ def mix(wrench: FloatArray, params: QuadrotorParams, mixer: FloatArray | None = 
     b = mixer if mixer is not None else mixer_matrix(params)
     fmax = params.max_rotor_thrust
     collective = np.clip(wrench[:, 0], 0.0, 4.0 * fmax)
-    base = (collective[:, None] * b[:, 0][None, :])
+    base = collective[:, None] * b[:, 0][None, :]
     d_rp = wrench[:, 1:3] @ b[:, 1:3].T
     s_rp = _max_scale(base, d_rp, fmax)
     thrust = base + s_rp[:, None] * d_rp

@@ -64,9 +64,7 @@ class HeadingGains:
     damping: float = 3.0
 
 
-def _heading_moment(
-    params: VesselParams, gains: HeadingGains, state: PlanarState, heading: FloatArray
-) -> FloatArray:
+def _heading_moment(params: VesselParams, gains: HeadingGains, state: PlanarState, heading: FloatArray) -> FloatArray:
     """Yaw moment (n,), N m: I_z r'_des + D_r(r), r'_des from the heading PD."""
     r = state.body_velocity[:, 2]
     r_dot = -gains.stiffness * wrap_angle(state.yaw - heading) - gains.damping * r
@@ -165,9 +163,7 @@ class UnderactuatedVessel:
         a = np.asarray(desired_accel, dtype=np.float64)
         aim = state.velocity + self.lookahead * a
         fallback = state.yaw if desired_yaw is None else as_agents(desired_yaw, state.n)
-        heading = np.where(
-            np.linalg.norm(aim, axis=1) > self.min_speed, np.arctan2(aim[:, 1], aim[:, 0]), fallback
-        )
+        heading = np.where(np.linalg.norm(aim, axis=1) > self.min_speed, np.arctan2(aim[:, 1], aim[:, 0]), fallback)
         c, s = np.cos(state.yaw), np.sin(state.yaw)
         u = state.body_velocity[:, 0]
         surge = p.mass * (c * a[:, 0] + s * a[:, 1]) + p.linear_damping[0] * u + p.quadratic_damping[0] * np.abs(u) * u

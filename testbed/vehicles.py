@@ -1,0 +1,413 @@
+"""Vehicle plants: the guidance's desired accelerations tracked by MuJoCo vehicles.
+
+Multi-rate loop (zero-order hold between ticks): physics every ``sim.dt``; tracking every
+``k_track`` physics steps (``tracking.rate``); guidance every ``k_guid`` steps (``guidance.rate``),
+a whole multiple of the tracking period. The guidance sees measured states (plus optional noise);
+its estimator states advance by forward Euler at the guidance rate, as on board. Between tracking
+ticks MuJoCo runs ``mj_step(nstep=k)`` without Python. An ideal twin (exact double integrators
+with the same law, no noise) starts from the same state and runs beside the vehicles.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from guidance.graph import FloatArray
+from testbed.build import Built
+from testbed.errors import InputError
+from testbed.loop import IdealPlant
+from testbed.scenario import Scenario, VehicleSpec
+
+KIND = {"point-mass": "point_mass", "quadrotor": "quadrotor", "vessel": "vessel",
+        "vessel-underactuated": "vessel_underactuated"}
+TRACKERS = {
+    "point-mass": ("inversion", "indi"),
+    "quadrotor": ("geometric", "geometric-indi"),
+    "vessel": ("fully-actuated",),
+    "vessel-underactuated": ("underactuated",),
+}
+FLYING = ("point-mass", "quadrotor")
+DEFAULT_ALTITUDE = 2.0  # m, flying agents of a planar formation
+
+
+@dataclass(frozen=True)
+class Group:
+    """Agents (0-based, scenario order) on one vehicle with one tracker; ``field`` locates it."""
+
+    spec: VehicleSpec
+    agents: np.ndarray
+    field: str
+
+
+def _dataclass_from(cls: type, values: dict[str, Any], file: str, field: str) -> Any:
+    names = [f.name for f in dataclasses.fields(cls)]
+    kwargs: dict[str, Any] = {}
+    for key, value in values.items():
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else f"; expected one of: {', '.join(names)}"
+            raise InputError(f"unknown key '{key}'{hint}", file=file, field=f"{field}.{key}")
+        default = getattr(cls(), key)
+        if isinstance(default, tuple):
+            if not isinstance(value, list | tuple) or len(value) != len(default):
+                raise InputError(f"expected a list of {len(default)} numbers", file=file, field=f"{field}.{key}")
+            value = tuple(float(x) for x in value)
+        elif isinstance(default, float | int) and not isinstance(default, bool):
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"expected a number, got {value!r}", file=file, field=f"{field}.{key}")
+            value = float(value)
+        vals = value if isinstance(value, tuple) else (value,)
+        if any(isinstance(x, float) and not math.isfinite(x) for x in vals):
+            raise InputError("expected finite numbers", file=file, field=f"{field}.{key}")
+        if any(isinstance(x, float) and x < 0 for x in vals) and key != "gravity":
+            raise InputError(f"expected non-negative values, got {value!r}", file=file, field=f"{field}.{key}")
+        kwargs[key] = value
+    return cls(**kwargs)
+
+
+def vehicle_groups(scn: Scenario, n: int, file: str) -> list[Group]:
+    """The plant's groups, each agent in exactly one; checks vehicles against the dimension."""
+    plant = scn.plant
+    specs = plant if isinstance(plant, list) else [plant]
+    groups: list[Group] = []
+    owner = np.full(n, -1)
+    for gi, spec in enumerate(specs):
+        assert isinstance(spec, VehicleSpec)
+        field = f"plant[{gi}]" if isinstance(plant, list) else "plant"
+        if spec.agents is None:
+            if isinstance(plant, list) and len(specs) > 1:
+                raise InputError("in a fleet of several groups each group lists its agents", file=file,
+                                 field=f"{field}.agents")
+            agents = np.arange(n)
+        else:
+            agents = np.asarray(spec.agents) - 1
+            if (agents >= n).any():
+                bad = int(agents[agents >= n][0]) + 1
+                raise InputError(f"agent {bad} does not exist (the formation has {n})", file=file, field=f"{field}.agents")
+        for a in agents:
+            if owner[a] >= 0:
+                raise InputError(f"agent {a + 1} is already in plant group {owner[a] + 1}", file=file,
+                                 field=f"{field}.agents")
+            owner[a] = gi
+        if spec.tracker is not None and spec.tracker not in TRACKERS[spec.vehicle]:
+            raise InputError(f"tracker {spec.tracker} does not drive a {spec.vehicle}; expected one of: "
+                             f"{', '.join(TRACKERS[spec.vehicle])}", file=file, field=f"{field}.tracker")
+        if spec.vehicle.startswith("vessel") and scn.dimension != 2:
+            raise InputError("vessels move in the plane: they need dimension 2", file=file, field=f"{field}.vehicle")
+        if spec.altitude is not None and (scn.dimension != 2 or spec.vehicle not in FLYING):
+            raise InputError("altitude applies to flying vehicles in a planar (dimension 2) formation", file=file,
+                             field=f"{field}.altitude")
+        groups.append(Group(spec, agents, field))
+    missing = np.flatnonzero(owner < 0)
+    if missing.size:
+        raise InputError(f"agent {missing[0] + 1} is on no vehicle", file=file, field="plant")
+    return groups
+
+
+def whole_steps(period: float, dt: float, what: str, file: str, field: str) -> int:
+    k = period / dt
+    if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+        raise InputError(f"the {what} period {period:g} s is not a whole number of physics steps "
+                         f"(sim.dt {dt:g} s gives {k:.6g})", file=file, field=field)
+    return int(round(k))
+
+
+def rates(scn: Scenario, file: str) -> tuple[int, int]:
+    """(k_track, k_guid) in physics steps, checked to be whole numbers."""
+    dt = scn.sim.dt
+    k_track = 1 if scn.tracking.rate is None else whole_steps(1 / scn.tracking.rate, dt, "tracking", file, "tracking.rate")
+    k_guid = k_track if scn.guidance.rate is None else whole_steps(1 / scn.guidance.rate, dt, "guidance", file,
+                                                                    "guidance.rate")
+    if k_guid % k_track:
+        raise InputError(f"the guidance period ({k_guid} physics steps) must be a whole number of tracking periods "
+                         f"({k_track} steps)", file=file, field="guidance.rate")
+    return k_track, k_guid
+
+
+def _params_and_tracker(group: Group, scn: Scenario, file: str) -> tuple[Any, Any]:
+    import tracking as tr
+
+    spec = group.spec
+    kind = KIND[spec.vehicle]
+    params_cls = {"point_mass": tr.PointMassParams, "quadrotor": tr.QuadrotorParams}.get(kind, tr.VesselParams)
+    params = _dataclass_from(params_cls, spec.params, file, f"{group.field}.params")
+    name = spec.tracker or TRACKERS[spec.vehicle][0]
+    gains_field = f"{group.field}.gains"
+    tracker: Any
+    if name in ("inversion", "indi"):
+        if spec.gains:
+            raise InputError("the point-mass trackers take no gains", file=file, field=gains_field)
+        tracker = tr.PointMassInversion(params) if name == "inversion" else tr.PointMassINDI(params)
+    elif name in ("geometric", "geometric-indi"):
+        gains = _dataclass_from(tr.GeometricGains, spec.gains, file, gains_field) if spec.gains else \
+            tr.GeometricGains.from_bandwidth(params)
+        cls = tr.GeometricController if name == "geometric" else tr.QuadrotorINDI
+        tracker = cls(params, gains)
+    elif name == "fully-actuated":
+        gains = _dataclass_from(tr.HeadingGains, spec.gains, file, gains_field)
+        tracker = tr.FullyActuatedVessel(params, gains, heading=spec.heading)
+    else:
+        gains = _dataclass_from(tr.HeadingGains, spec.gains, file, gains_field)
+        tracker = tr.UnderactuatedVessel(params, gains)
+    if spec.vehicle in FLYING and scn.dimension == 2:
+        tracker = tr.AltitudeHold(tracker, spec.altitude or DEFAULT_ALTITUDE, scn.tracking.altitude_stiffness,
+                                  scn.tracking.altitude_damping)
+    if scn.guidance.law.startswith("first-order"):
+        tracker = tr.VelocityLoop(tracker, scn.tracking.velocity_gain)
+    return params, tracker
+
+
+def acceleration_limits(vehicle: str, params: Any) -> tuple[float, float]:
+    """(horizontal, vertical up) acceleration a vehicle can sustain, m/s² (vessels: both surge)."""
+    if vehicle == "point-mass":
+        g = params.gravity
+        return g * math.tan(params.max_tilt), params.max_thrust / params.mass - g
+    if vehicle == "quadrotor":
+        g = params.gravity
+        return g * math.tan(math.radians(35.0)), 4 * params.max_rotor_thrust / params.mass - g
+    a = params.max_force[0] / params.mass
+    return a, a
+
+
+def check_vehicles(built: Built) -> list[str]:
+    """Validate the vehicle part of a scenario (raises InputError); returns warnings."""
+    scn, file = built.scenario, built.file
+    if scn.plant == "ideal":
+        warn = []
+        if scn.sensors.position_noise or scn.sensors.velocity_noise:
+            warn.append("sensors noise applies to vehicle plants only; the ideal plant measures exactly")
+        return warn
+    rates(scn, file)
+    groups = vehicle_groups(scn, built.formation.n, file)
+    warnings = []
+    u0, _ = built.law.rates(built.p0, built.v0, built.law.initial_state())
+    if built.law.order == 1:
+        u0 = scn.tracking.velocity_gain * (u0 - built.v0)
+    for group in groups:
+        params, _ = _params_and_tracker(group, scn, file)
+        horiz, up = acceleration_limits(group.spec.vehicle, params)
+        a = u0[group.agents]
+        h = np.linalg.norm(a[:, :2], axis=1)
+        worst = int(np.argmax(h))
+        if h[worst] > horiz:
+            warnings.append(f"agent {group.agents[worst] + 1}: the initial desired acceleration {h[worst]:.3g} m/s² "
+                            f"exceeds what a {group.spec.vehicle} sustains ({horiz:.3g} m/s²); lower c1/c2 or start "
+                            f"closer to the shape")
+        if scn.dimension == 3 and a[:, 2].max(initial=-np.inf) > up:
+            i = int(np.argmax(a[:, 2]))
+            warnings.append(f"agent {group.agents[i] + 1}: initial desired climb {a[i, 2]:.3g} m/s² exceeds "
+                            f"{up:.3g} m/s²")
+    return warnings
+
+
+class VehiclePlant:
+    """A MuJoCo fleet under the scenario's guidance and trackers (see the module docstring)."""
+
+    def __init__(self, built: Built):
+        from testbed.world import build_world
+
+        scn = built.scenario
+        self.built = built
+        self.law = built.law
+        self.dt = scn.sim.dt
+        self.steps = 0
+        n, m = built.formation.n, built.formation.dimension
+        self.n, self.m = n, m
+        self.k_track, self.k_guid = rates(scn, built.file)
+        self.groups = vehicle_groups(scn, n, built.file)
+        kinds = [""] * n
+        params_of: list[Any] = [None] * n
+        self.trackers = []
+        for group in self.groups:
+            params, tracker = _params_and_tracker(group, scn, built.file)
+            self.trackers.append(tracker)
+            for a in group.agents:
+                kinds[a] = KIND[group.spec.vehicle]
+                params_of[a] = params
+        p3 = np.zeros((n, 3))
+        v3 = np.zeros((n, 3))
+        p3[:, :m] = built.p0
+        v3[:, :m] = built.v0
+        for group in self.groups:
+            if m == 2 and group.spec.vehicle in FLYING:
+                p3[group.agents, 2] = group.spec.altitude or DEFAULT_ALTITUDE
+        self.medium = "sea" if any(k.startswith("vessel") for k in kinds) else "air"
+        self.wind = np.asarray(scn.wind.velocity, dtype=float)
+        if self.wind.shape != (3,):
+            raise InputError("wind velocity needs 3 components (world frame)", file=built.file, field="wind.velocity")
+        try:
+            self.world = build_world(
+                list(zip(kinds, params_of, strict=True)), p3, v3, medium=self.medium, timestep=self.dt,
+                integrator=scn.world.integrator, collide=scn.world.collide, wind=tuple(self.wind),
+                density=scn.world.density, viscosity=scn.world.viscosity,
+            )
+        except ValueError as exc:
+            raise InputError(str(exc), file=built.file, field="plant") from None
+        # rows of each group inside its kind's arrays (the world indexes by kind)
+        self._rows = []
+        for group in self.groups:
+            kind_agents = list(self.world.agents(KIND[group.spec.vehicle]))
+            self._rows.append(np.array([kind_agents.index(a) for a in group.agents]))
+        self.kinds = self.world.kinds
+        self.s = self.law.initial_state()
+        self.noise_rng = built.rng
+        self.sensors = scn.sensors
+        self.gusts = [(g.start, g.start + g.duration, np.asarray(g.velocity, float)) for g in scn.wind.gusts]
+        for i, g in enumerate(scn.wind.gusts):
+            if len(g.velocity) != 3:
+                raise InputError("gust velocity needs 3 components", file=built.file, field=f"wind.gusts[{i}].velocity")
+        self._wind_now = self.wind.copy()
+        # zero-order-held commands and measurements
+        self.command = np.zeros((n, m))  # the law's output: desired acceleration (or velocity)
+        self.accel_desired = np.zeros((n, m))  # what the trackers are asked for (velocity loop applied)
+        self.p_true = built.p0.copy()
+        self.v_true = built.v0.copy()
+        self.a_meas = np.zeros((n, m))
+        self.quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+        self.saturated = np.zeros(n, dtype=bool)
+        self._sq_err = np.zeros(n)
+        self._max_err = np.zeros(n)
+        self._sat_count = np.zeros(n)
+        self._ticks = 0
+        self._states: dict[str, Any] = {}
+        self.twin = IdealPlant(self.law, built.p0, built.v0, self.dt, "rk4", scn.sim.duration)
+        self.max_gap = 0.0
+        self._read()
+        self._guidance_tick()
+        self._tracking_tick()
+
+    # --- the multi-rate loop ---------------------------------------------------------------
+
+    def _read(self) -> None:
+        m = self.m
+        for kind in self.kinds:
+            st = self.world.read_state(kind)
+            self._states[kind] = st
+            idx = self.world.agents(kind)
+            self.p_true[idx] = st.position[:, :m]
+            self.v_true[idx] = st.velocity[:, :m]
+            self.a_meas[idx] = st.acceleration[:, :m]
+            if hasattr(st, "quat"):
+                self.quat[idx] = st.quat
+            else:
+                half = 0.5 * st.yaw
+                self.quat[idx] = np.stack([np.cos(half), np.zeros_like(half), np.zeros_like(half), np.sin(half)], 1)
+
+    def _guidance_tick(self) -> None:
+        p, v = self.p_true, self.v_true
+        sens = self.sensors
+        if sens.position_noise > 0:
+            p = p + self.noise_rng.normal(0.0, sens.position_noise, p.shape)
+        if sens.velocity_noise > 0:
+            v = v + self.noise_rng.normal(0.0, sens.velocity_noise, v.shape)
+        with np.errstate(all="ignore"):
+            u, ds = self.law.rates(p, v, self.s)
+            self.s = self.s + (self.k_guid * self.dt) * ds
+        self.command = u
+        self._v_meas = v
+
+    def _tracking_tick(self) -> None:
+        t = self.steps * self.dt
+        if self.gusts:
+            wind = self.wind.copy()
+            for start, end, vel in self.gusts:
+                if start <= t < end:
+                    wind += vel
+            if not np.array_equal(wind, self._wind_now):
+                self.world.set_wind(wind)
+                self._wind_now = wind
+        ctrl_by_kind: dict[str, np.ndarray] = {}
+        for group, rows, tracker in zip(self.groups, self._rows, self.trackers, strict=True):
+            kind = KIND[group.spec.vehicle]
+            st = self._states[kind]
+            sub = _subset(st, rows) if len(rows) != st.position.shape[0] else st
+            cmd = self.command[group.agents]
+            if self.law.order == 1:
+                a_des = tracker.desired_accel(cmd, sub)
+                out = tracker.tracker.command(a_des, sub)
+            else:
+                a_des = cmd
+                out = tracker.command(a_des, sub)
+            self.accel_desired[group.agents] = a_des[:, : self.m]
+            self.saturated[group.agents] = out.saturated
+            if kind not in ctrl_by_kind:
+                ctrl_by_kind[kind] = np.zeros((st.position.shape[0], out.ctrl.shape[1]))
+            ctrl_by_kind[kind][rows] = out.ctrl
+        for kind, ctrl in ctrl_by_kind.items():
+            self.world.write_ctrl(kind, ctrl)
+        err = np.linalg.norm(self.a_meas - self.accel_desired, axis=1)
+        self._sq_err += err * err
+        np.maximum(self._max_err, err, out=self._max_err)
+        self._sat_count += self.saturated
+        self._ticks += 1
+
+    def advance_to(self, step: int) -> None:
+        k_t, k_g = self.k_track, self.k_guid
+        while self.steps < step:
+            nxt = min(step, (self.steps // k_t + 1) * k_t)
+            self.world.step(nxt - self.steps)
+            self.steps = nxt
+            if self.steps % k_t == 0:
+                self._read()
+                if self.steps % k_g == 0:
+                    self._guidance_tick()
+                self._tracking_tick()
+        self.twin.advance_to(step)
+        gap = float(np.linalg.norm(self.p_true - self.twin.p, axis=1).max(initial=0.0))
+        self.max_gap = max(self.max_gap, gap)
+
+    # --- what the loop reads -----------------------------------------------------------------
+
+    def state(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        return self.p_true, self.v_true, self.s
+
+    def extras(self) -> dict[str, FloatArray]:
+        return {
+            "accel_desired": self.accel_desired,
+            "accel_tracked": self.a_meas,
+            "ideal_p": self.twin.p,
+            "ideal_v": self.twin.v,
+            "gap": np.linalg.norm(self.p_true - self.twin.p, axis=1),
+            "quat": self.quat,
+            "saturated": self.saturated.astype(float),
+        }
+
+    def summary(self) -> dict[str, object]:
+        from testbed.metrics import state_block
+
+        p, v, s = self.twin.state()
+        ideal = state_block(self.built.formation, self.steps * self.dt, p, v, self.law.mu_hat(s))
+        ticks = max(self._ticks, 1)
+        warnings = self.world.warnings()
+        return {
+            "ideal": ideal,
+            "tracking": {
+                "accel_rms_error": np.sqrt(self._sq_err / ticks),
+                "accel_max_error": self._max_err,
+                "max_gap_to_ideal": self.max_gap,
+                "saturated_fraction": self._sat_count / ticks,
+                "tracking_steps": self.k_track,
+                "guidance_steps": self.k_guid,
+                "ticks": self._ticks,
+            },
+            "vehicles": [{"vehicle": g.spec.vehicle, "tracker": g.spec.tracker or TRACKERS[g.spec.vehicle][0],
+                          "agents": (g.agents + 1).tolist()} for g in self.groups],
+            "mujoco_warnings": warnings,
+        }
+
+
+def _subset(state: Any, rows: np.ndarray) -> Any:
+    return dataclasses.replace(
+        state, **{f.name: (None if getattr(state, f.name) is None else getattr(state, f.name)[rows])
+                  for f in dataclasses.fields(state)}
+    )
+
+
+def make_vehicle_plant(built: Built) -> VehiclePlant:
+    return VehiclePlant(built)
