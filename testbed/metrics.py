@@ -116,6 +116,9 @@ def state_block(
         "mu": mu,
         "mu_hat": mu_hat,
         "mu_hat_error": None if mu_hat is None else float(np.abs(mu_hat - mu).max(initial=0.0)),
+        # relative to the largest mismatch, so that a mismatch near zero does not blow it up
+        "mu_hat_relative_error": None if mu_hat is None or not np.any(mu) else
+        float(np.abs(mu_hat - mu).max(initial=0.0) / np.abs(mu).max()),
         "centroid_velocity": fit.centroid_velocity,
         "angular_velocity": fit.angular_velocity,
         "centroid_speed": float(np.linalg.norm(fit.centroid_velocity)),

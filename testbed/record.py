@@ -54,8 +54,8 @@ if TYPE_CHECKING:
 APPLICATION_ID = "formation-testbed"
 TIMELINE = "time"
 PER_AGENT_LIMIT = 50  # above this many agents: summary series instead of one per agent/edge
-TRAIL_BUDGET = 400_000  # trail points over the whole run (decimated in time beyond it)
-SEGMENT_BUDGET = 400_000  # edge and ghost segments over the whole run (decimated beyond it)
+TRAIL_BUDGET = 200_000  # trail points over the whole run (decimated in time beyond it)
+SEGMENT_BUDGET = 200_000  # edge and ghost segments over the whole run (decimated beyond it)
 RANGE_FROM = 0.1  # plots' y ranges fit the samples after this fraction of the duration
 NAMESPACE = uuid.UUID("3f9a4c52-4a43-5b0e-9d1b-6f7e1c0a2b11")  # fixed: recording ids from name + seed
 
@@ -86,19 +86,34 @@ def edge_colors(E: int) -> np.ndarray:
 
 
 # green (exact) -> yellow -> red (>= 10 % of the edge length), on a log scale from 0.01 %
-_ERROR_LUT = np.array([[0, 170, 0], [150, 200, 0], [240, 200, 0], [245, 120, 0], [220, 0, 0]], dtype=np.float64)
+_ERROR_STOPS = np.array([[0, 170, 0], [150, 200, 0], [240, 200, 0], [245, 120, 0], [220, 0, 0]], dtype=np.float64)
 ERROR_LOG_RANGE = (-4.0, -1.0)  # log10 of |distance error| / d_k mapped to green .. red
+_LUT_SIZE = 256
+
+
+def _error_lut() -> np.ndarray:
+    x = np.linspace(0.0, len(_ERROR_STOPS) - 1, _LUT_SIZE)
+    i = np.minimum(x.astype(np.intp), len(_ERROR_STOPS) - 2)
+    f = (x - i)[:, None]
+    rgb: np.ndarray = ((1 - f) * _ERROR_STOPS[i] + f * _ERROR_STOPS[i + 1]).round().astype(np.uint8)
+    return rgb
+
+
+_ERROR_RGB = _error_lut()
+
+
+def _error_index(relative_error: FloatArray) -> np.ndarray:
+    with np.errstate(all="ignore"):
+        lo, hi = ERROR_LOG_RANGE
+        x = (np.log10(np.abs(relative_error)) - lo) * ((_LUT_SIZE - 1) / (hi - lo))
+    x = np.nan_to_num(x, nan=_LUT_SIZE - 1, posinf=_LUT_SIZE - 1, neginf=0.0)
+    out: np.ndarray = np.clip(x, 0, _LUT_SIZE - 1).astype(np.intp)
+    return out
 
 
 def error_colors(relative_error: FloatArray) -> np.ndarray:
     """uint8 RGB for |distance error| / d_k (any shape): log scale, 1e-4 green, 1e-1 and above red."""
-    with np.errstate(all="ignore"):
-        lo, hi = ERROR_LOG_RANGE
-        x = (np.log10(np.abs(relative_error)) - lo) / (hi - lo)
-    x = np.clip(np.nan_to_num(x, nan=1.0, posinf=1.0, neginf=0.0), 0.0, 1.0) * (len(_ERROR_LUT) - 1)
-    i = np.minimum(x.astype(np.intp), len(_ERROR_LUT) - 2)
-    f = (x - i)[..., None]
-    out: np.ndarray = ((1 - f) * _ERROR_LUT[i] + f * _ERROR_LUT[i + 1]).astype(np.uint8)
+    out: np.ndarray = _ERROR_RGB[_error_index(relative_error)]
     return out
 
 
@@ -121,13 +136,13 @@ def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
     q = p[ok]
     s0 = shape - shape.mean(axis=0)
     qc = q.mean(axis=1, keepdims=True)
-    H = np.einsum("ni,knj->kij", s0, q - qc)  # (K, m, m) covariance of shape (rows) and positions
+    H = np.matmul(s0.T, q - qc)  # (K, m, m) covariance of the shape (rows) and the positions
     U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(np.einsum("kij,kjl->kil", U, Vt)))
+    d = np.sign(np.linalg.det(np.matmul(U, Vt)))
     d[d == 0] = 1.0
     Vt[:, -1, :] *= d[:, None]
-    R = np.einsum("kij,kjl->kil", U, Vt)  # maps shape coordinates (rows) to the positions' frame
-    out[ok] = np.einsum("ni,kij->knj", s0, R) + qc
+    R = np.matmul(U, Vt)  # maps shape coordinates (rows) to the positions' frame
+    out[ok] = np.matmul(s0, R) + qc
     return out
 
 
@@ -183,6 +198,9 @@ def rgba32(colors: np.ndarray, alpha: int = 255) -> np.ndarray:
     return out
 
 
+_ERROR_RGBA = rgba32(_ERROR_RGB)
+
+
 def _column(descriptor: Any, array: pa.Array, rows: int) -> rr.ComponentColumn:
     """``rows`` equal partitions of ``array`` (one per sample)."""
     per_row = len(array) // max(rows, 1)
@@ -196,6 +214,7 @@ _TRANSLATION = rr.Transform3D.descriptor_translation()
 _QUATERNION = rr.Transform3D.descriptor_quaternion()
 _BOX_CENTERS = rr.Boxes3D.descriptor_centers()
 _BOX_QUATERNIONS = rr.Boxes3D.descriptor_quaternions()
+_SCALARS = rr.Scalars.descriptor_scalars()
 
 
 def _fmt(x: Any) -> str:
@@ -314,6 +333,48 @@ class _Layout:
     t_range: tuple[float, float] = (0.0, 1.0)  # the plots' time axis
 
 
+class _Batches:
+    """The columns of one block, grouped by their time column, sent as one record batch each.
+
+    Rerun makes one chunk per entity from a record batch, exactly as ``send_columns`` does, but in
+    one call: the per-call cost (about 0.2 ms) is paid once per block, not once per entity.
+    """
+
+    def __init__(self, t: FloatArray):
+        self.t = t
+        self.groups: dict[bytes, tuple[np.ndarray, list[pa.Field], list[pa.Array]]] = {}
+
+    def add(self, rows: np.ndarray, entity: str, descriptor: Any, values: pa.Array, per_row: int) -> None:
+        """``values`` holds ``per_row`` instances for each selected row (sample) of the block."""
+        key = rows.tobytes()
+        if key not in self.groups:
+            self.groups[key] = (rows, [], [])
+        _, fields, arrays = self.groups[key]
+        count = int(rows.sum())
+        offsets = pa.array(np.arange(count + 1, dtype=np.int32) * per_row)
+        meta = {"rerun:entity_path": f"/{entity}", "rerun:component": descriptor.component, "rerun:kind": "data"}
+        if descriptor.archetype:
+            meta["rerun:archetype"] = descriptor.archetype
+        if descriptor.component_type:
+            meta["rerun:component_type"] = descriptor.component_type
+        fields.append(pa.field(f"/{entity}:{descriptor.component}", pa.list_(values.type), metadata=meta))
+        arrays.append(pa.ListArray.from_arrays(offsets, values))
+
+    def scalars(self, rows: np.ndarray, entity: str, values: np.ndarray) -> None:
+        """(K_rows,) values give one series, (K_rows, m) give m series."""
+        v = np.ascontiguousarray(values, dtype=np.float64)
+        self.add(rows, entity, _SCALARS, pa.array(v.reshape(-1)), 1 if v.ndim == 1 else v.shape[1])
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        for rows, fields, arrays in self.groups.values():
+            ns = np.round(self.t[rows] * 1e9).astype(np.int64)
+            time_field = pa.field(TIMELINE, pa.duration("ns"), nullable=False,
+                                  metadata={"rerun:index_name": TIMELINE, "rerun:kind": "index"})
+            batch = pa.RecordBatch.from_arrays([pa.array(ns, type=pa.duration("ns")), *arrays],
+                                               schema=pa.schema([time_field, *fields]))
+            rec.send_record_batch(batch)
+
+
 class Recorder:
     """Writes ``recording.rrd`` as blocks arrive; ``close(summary)`` finishes the file.
 
@@ -352,8 +413,6 @@ class Recorder:
         self.t_last: float | None = None
         self._extras_styled: set[str] = set()
         self._trail_last: dict[str, np.ndarray] = {}
-        self._fields: dict[tuple[str, int], pa.Field] = {}
-        self._offset_cache: dict[tuple[int, int], pa.Array] = {}
         self._p_last: np.ndarray | None = None
         # y ranges of the plots over the last 90 % of the run (the default layout's axes)
         self.range_from = RANGE_FROM * scn.sim.duration
@@ -507,8 +566,7 @@ class Recorder:
         K = len(block)
         if K == 0 or self.closed:
             return
-        rec = self.rec
-        n, m, E = self.n, self.m, self.E
+        n, E = self.n, self.E
         t = np.asarray(block.t, dtype=np.float64)
         if self.t_first is None:
             self.t_first = float(t[0])
@@ -516,36 +574,28 @@ class Recorder:
         self._p_last = np.asarray(block.p[-1], dtype=np.float64)
         index = self.samples + np.arange(K)
         self.samples += K
-        tc = [rr.TimeColumn(TIMELINE, duration=t)]
-        send = rec.send_columns
         if block.extras:
             self._style_extras(list(block.extras))
+        out = _Batches(t)
 
         with np.errstate(all="ignore"):
             p = np.asarray(block.p, dtype=np.float64)
             P = _pad3(p)
-            send("world/agents", indexes=tc, columns=[_column(_POSITIONS, _vec(P), K)])
+            full = np.ones(K, dtype=bool)
+            out.add(full, "world/agents", _POSITIONS, _vec(P), n)
             if self.trails:
-                self._send_trail("world/trails", P, t, index)
+                self._add_trail(out, "world/trails", P, index)
             # edges coloured by relative distance error, and the desired shape at its best fit
-            z = p[:, self.tails] - p[:, self.heads]
-            dist = np.sqrt(np.einsum("kej,kej->ke", z, z))
-            d_err = dist - self.d
+            e = np.asarray(block.squared_errors, dtype=np.float64)
+            d_err = np.sqrt(np.maximum(e + self.d * self.d, 0.0)) - self.d  # ||z_k|| - d_k from e_k
             wsel = index % self.world_stride == 0
             if wsel.any() and E:
-                Pw = P[wsel]
-                Kw = Pw.shape[0]
-                strips = np.stack([Pw[:, self.tails], Pw[:, self.heads]], axis=2).reshape(-1, 2, 3)
-                cols = error_colors(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1, 3)
-                tw = [rr.TimeColumn(TIMELINE, duration=t[wsel])]
-                send("world/edges", indexes=tw, columns=[
-                    _column(_STRIPS, _strips(strips), Kw),
-                    _column(_STRIP_COLORS, pa.array(rgba32(cols), type=pa.uint32()), Kw)])
+                cols = _ERROR_RGBA[_error_index(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1)]
+                out.add(wsel, "world/edges", _STRIPS, _strips(self._segments(P[wsel])), E)
+                out.add(wsel, "world/edges", _STRIP_COLORS, pa.array(cols, type=pa.uint32()), E)
                 ghost = _pad3(best_fit_shape(self.shape, p[wsel]))
-                gstrips = np.stack([ghost[:, self.tails], ghost[:, self.heads]], axis=2).reshape(-1, 2, 3)
-                send("world/desired", indexes=tw, columns=[_column(_STRIPS, _strips(gstrips), Kw)])
+                out.add(wsel, "world/desired", _STRIPS, _strips(self._segments(ghost)), E)
 
-            e = np.asarray(block.squared_errors, dtype=np.float64)
             v = np.asarray(block.v, dtype=np.float64)
             speed = np.sqrt(np.einsum("kij,kij->ki", v, v))
             u = np.asarray(block.output, dtype=np.float64)
@@ -573,51 +623,27 @@ class Recorder:
                 if self.second_order:
                     series.append(("accel/desired/max_norm", "accel", np.sqrt(np.einsum("kij,kij->ki", u, u)).max(axis=1)))
             series += self._extra_series(block, u)
-            self._send_scalars(t, series)
+            for entity, group, values in series:
+                out.scalars(full, entity, values)
+                if group:
+                    self._track(group, t, values)
             V = np.asarray(block.lyapunov, dtype=np.float64)
             ok = np.isfinite(V)
             if ok.any():
-                send("energy/V", indexes=[rr.TimeColumn(TIMELINE, duration=t[ok])],
-                     columns=rr.Scalars.columns(scalars=V[ok]))
+                out.scalars(ok, "energy/V", V[ok])
                 self._track("energy", t[ok], V[ok])
-            self._send_world_extras(block, tc, t, index)
+            self._add_world_extras(out, block, P, index)
+        out.send(self.rec)
         if self.samples == K:  # the first block: the constant references start here
             self._send_references(self.t_first)
-        rec.flush(timeout_sec=0.0)  # start writing now: a run killed later keeps this block
 
-    def _send_scalars(self, t: FloatArray, series: Sequence[tuple[str, str, np.ndarray]]) -> None:
-        """All scalar series of a block in one Arrow record batch (one chunk per entity).
-
-        One call instead of one ``send_columns`` per entity: about 40 us per series instead of
-        150 us. Values (K,) give one series per entity, (K, m) give m series.
-        """
-        if not series:
-            return
-        K = t.shape[0]
-        fields = [pa.field(TIMELINE, pa.duration("ns"), nullable=False,
-                           metadata={"rerun:index_name": TIMELINE, "rerun:kind": "index"})]
-        arrays = [pa.array(np.round(t * 1e9).astype(np.int64), type=pa.duration("ns"))]
-        for entity, group, values in series:
-            v = np.ascontiguousarray(values, dtype=np.float64)
-            width = 1 if v.ndim == 1 else v.shape[1]
-            key = (entity, width)
-            field = self._fields.get(key)
-            if field is None:
-                field = pa.field(f"/{entity}:Scalars:scalars", pa.list_(pa.float64()),
-                                 metadata={**_SCALAR_META, "rerun:entity_path": f"/{entity}"})
-                self._fields[key] = field
-            fields.append(field)
-            offsets = self._offsets(K, width)
-            arrays.append(pa.ListArray.from_arrays(offsets, pa.array(v.reshape(-1))))
-            if group:
-                self._track(group, t, v)
-        self.rec.send_record_batch(pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields)))
-
-    def _offsets(self, K: int, width: int) -> pa.Array:
-        key = (K, width)
-        if key not in self._offset_cache:
-            self._offset_cache[key] = pa.array(np.arange(K + 1, dtype=np.int32) * width)
-        return self._offset_cache[key]
+    def _segments(self, P: np.ndarray) -> np.ndarray:
+        """(K, n, 3) positions -> (K E, 2, 3) float32 segments tail-head, edge by edge."""
+        K = P.shape[0]
+        out = np.empty((K, self.E, 2, 3), dtype=np.float32)
+        out[:, :, 0] = P[:, self.tails]
+        out[:, :, 1] = P[:, self.heads]
+        return out.reshape(-1, 2, 3)
 
     def _extra_series(self, block: Block, u: FloatArray) -> list[tuple[str, str, np.ndarray]]:
         """The time series of the vehicle extras (tracked accelerations, gap to the ideal twin)."""
@@ -641,27 +667,26 @@ class Recorder:
                         ("tracking/gap_to_ideal/mean", "gap", gap.mean(axis=1))]
         return out
 
-    def _send_world_extras(self, block: Block, tc: list[Any], t: FloatArray, index: np.ndarray) -> None:
+    def _add_world_extras(self, out: _Batches, block: Block, P: np.ndarray, index: np.ndarray) -> None:
         """The ideal twin and the vehicles' attitudes in the world view."""
         x = block.extras
-        send = self.rec.send_columns
-        n, K = self.n, len(t)
+        n, K = self.n, len(block)
+        full = np.ones(K, dtype=bool)
         if "ideal_p" in x:
-            Q = _pad3(np.asarray(x["ideal_p"], dtype=np.float64))
-            send("world/ideal/agents", indexes=tc, columns=[_column(_POSITIONS, _vec(Q), K)])
+            Q = _pad3(np.asarray(x["ideal_p"], dtype=np.float64).reshape(K, n, -1))
+            out.add(full, "world/ideal/agents", _POSITIONS, _vec(Q), n)
             if self.trails:
-                self._send_trail("world/ideal/trails", Q, t, index)
+                self._add_trail(out, "world/ideal/trails", Q, index)
         if "quat" in x:
             q = np.asarray(x["quat"], dtype=np.float64).reshape(K, n, 4)
             xyzw = np.concatenate([q[..., 1:], q[..., :1]], axis=-1).astype(np.float32)  # MuJoCo wxyz -> xyzw
-            P = _pad3(np.asarray(block.p, dtype=np.float64))
             if self.per_agent:
                 for i in range(n):
-                    send(f"world/vehicles/{i + 1}", indexes=tc, columns=[
-                        _column(_TRANSLATION, _vec(P[:, i]), K), _column(_QUATERNION, _vec(xyzw[:, i], 4), K)])
+                    out.add(full, f"world/vehicles/{i + 1}", _TRANSLATION, _vec(P[:, i]), 1)
+                    out.add(full, f"world/vehicles/{i + 1}", _QUATERNION, _vec(xyzw[:, i], 4), 1)
             else:
-                send("world/vehicles", indexes=tc, columns=[
-                    _column(_BOX_CENTERS, _vec(P), K), _column(_BOX_QUATERNIONS, _vec(xyzw, 4), K)])
+                out.add(full, "world/vehicles", _BOX_CENTERS, _vec(P), n)
+                out.add(full, "world/vehicles", _BOX_QUATERNIONS, _vec(xyzw, 4), n)
 
     def _track(self, group: str, t: FloatArray, values: FloatArray) -> None:
         """Widen the y range of a plot by the finite values at times after ``range_from``."""
@@ -686,28 +711,21 @@ class Recorder:
             out[group] = (lo - pad, hi + pad)
         return out
 
-    def _send_trail(self, entity: str, P: np.ndarray, t: FloatArray, index: np.ndarray) -> None:
-        """Each sample (every ``trail_stride``-th) adds one segment per agent from the previous one.
+    def _add_trail(self, out: _Batches, entity: str, P: np.ndarray, index: np.ndarray) -> None:
+        """Each sample (every ``trail_stride``-th) adds one segment per agent, from the previous one.
 
         The blueprint shows the segments from the start up to the time cursor, so the trail grows
-        with the cursor and never lags the agent.
+        with the cursor and never lags the agent. The first sample adds a segment of length 0.
         """
         sel = index % self.trail_stride == 0
         if not sel.any():
             return
-        pts, ts = P[sel], t[sel]
+        pts = P[sel]
         last = self._trail_last.get(entity)
-        if last is not None:
-            pts = np.concatenate([last[None], pts])
-        else:
-            ts = ts[1:]
+        prev = np.concatenate([(pts[0] if last is None else last)[None], pts[:-1]])
         self._trail_last[entity] = pts[-1].copy()
-        if ts.size == 0:
-            return
-        n = pts.shape[1]
-        strips = np.stack([pts[:-1], pts[1:]], axis=2).reshape(-1, 2, 3)  # (K, n, 2, 3) -> (K n, 2, 3)
-        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=ts)],
-                              columns=[_column(_STRIPS, _strips(strips), ts.size)])
+        strips = np.stack([prev, pts], axis=2).reshape(-1, 2, 3)  # (K, n, 2, 3) -> (K n, 2, 3)
+        out.add(sel, entity, _STRIPS, _strips(strips), pts.shape[1])
 
     def _send_references(self, t: float | None) -> None:
         """The constant references (mu, the predicted speeds) at one time; drawn as lines between."""

@@ -512,10 +512,11 @@ def _describe(ann: Any, meta: Iterable[Any] = ()) -> str | None:
         item, item_meta = _strip((typing.get_args(ann) or (Any,))[0])
         if typing.get_origin(item) is list:
             inner = _strip((typing.get_args(item) or (Any,))[0])[0]
+            # "[ x" not "[x": the command line prints through rich, whose markup would eat "[x, ...]"
             if inner is float:
-                return "a list of [x, y(, z)] rows"
+                return "a list of [ x, y(, z) ] rows"
             if _bound(item_meta, "max_length") == 2 == _bound(item_meta, "min_length"):
-                return "a list of [i, j] pairs"
+                return "a list of [ i, j ] pairs"
             return "a list of rows"
         if item is float:
             return "a list of numbers"
@@ -527,7 +528,7 @@ def _describe(ann: Any, meta: Iterable[Any] = ()) -> str | None:
     if _is_model(ann):
         return _model_form(ann)
     if ann is bool:
-        return "true or false"
+        return "true/false"
     if ann is float or ann is int:
         noun = "number" if ann is float else "integer"
         gt, ge = _bound(meta, "gt"), _bound(meta, "ge")
@@ -543,13 +544,13 @@ def _describe(ann: Any, meta: Iterable[Any] = ()) -> str | None:
     return None
 
 
-def _model_form(model: type[BaseModel]) -> str:
+def _model_form(model: type[BaseModel], wrapper: bool = True) -> str:
     """``{uniform: {low, high}}`` for one-key wrappers, else ``{required keys}`` (all keys if none is)."""
     fields = model.model_fields
-    if len(fields) == 1:
+    if wrapper and len(fields) == 1:
         name, f = next(iter(fields.items()))
         inner = _strip(f.annotation)[0]
-        return "{" + name + ": " + (_model_form(inner) if _is_model(inner) else "...") + "}"
+        return "{" + name + ": " + (_model_form(inner, wrapper=False) if _is_model(inner) else "...") + "}"
     required = [n for n, f in fields.items() if f.is_required()]
     return "{" + ", ".join(required or list(fields)) + "}"
 
@@ -566,7 +567,7 @@ def _mapping_form(model: type[BaseModel]) -> str:
 
 def _show(value: Any) -> str:
     if value is None:
-        return "nothing (null)"
+        return "null"
     if isinstance(value, dict):
         return "a mapping" if value else "an empty mapping"
     if isinstance(value, list):
@@ -750,9 +751,11 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
         hint = f"; did you mean '{close[0]}'?" if close else (f"; expected one of: {', '.join(allowed)}" if allowed else "")
         return f"unknown key '{key}'{hint}"
     desc = _describe(it.ann, it.meta) if it.ann is not None else None
-    if kind == "missing":
-        return "required field is missing" + (f"; expected {desc}" if desc else "")
     base = _strip(it.ann)[0] if it.ann is not None else None
+    if kind == "missing":
+        if _is_model(base):
+            desc = _mapping_form(base)
+        return "required field is missing" + (f"; expected {desc}" if desc else "")
     if kind in ("model_type", "dict_type", "model_attributes_type") and _is_model(base):
         msg = f"expected {_mapping_form(base)} (got {_show(it.input)})"
         if isinstance(it.input, str) and it.input in base.model_fields:
@@ -766,16 +769,16 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
     if kind in ("too_short", "too_long"):
         msg = msg.replace(" after validation", "")
         desc_field = _field_description(model, loc)
-        if desc_field:
-            msg += f" ({desc_field})"
+        if desc_field:  # "[tail, head] pairs" -> "(tail, head) pairs": rich markup would eat the brackets
+            msg += " (" + re.sub(r"\[([a-z#/@][^\[\]]*)\]", r"(\1)", desc_field) + ")"
     if kind == "string_pattern_mismatch" and loc == ("name",):
         msg = _NAME_PATTERN_HELP
+    if kind != "value_error" and "input" in err and not (kind in ("too_short", "too_long")):
+        msg += f" (got {_show(err['input'])})"
     if kind == "literal_error" and isinstance(it.input, str) and typing.get_origin(base) is Literal:
         close = difflib.get_close_matches(it.input, [str(v) for v in typing.get_args(base)], n=1, cutoff=0.6)
         if close:
             msg += f"; did you mean '{close[0]}'?"
-    if kind != "value_error" and "input" in err:
-        msg += f" (got {_show(err['input'])})"
     return msg
 
 
@@ -890,11 +893,60 @@ def read_yaml(path: Path) -> tuple[Any, dict[tuple[str | int, ...], int]]:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(f"invalid YAML: {problem}", file=file, line=line) from exc
+        raise InputError(_yaml_problem(exc), file=file, line=_yaml_line(exc)) from exc
+    if data is None:
+        raise InputError("the file is empty (or only comments); expected a mapping of scenario fields "
+                         "(name, dimension, formation, guidance, initial, sim, ...)", file=file)
+    duplicate = _duplicate_key(text)
+    if duplicate is not None:
+        key, path, line, first = duplicate
+        raise InputError(f"duplicate key '{key}' (first on line {first}); YAML would silently keep only the last",
+                         file=file, field=format_loc(path), line=line)
     return data, _line_map(text)
+
+
+def _yaml_line(exc: yaml.YAMLError) -> int | None:
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    return mark.line + 1 if mark is not None else None
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """PyYAML's problem with its column and context ("while parsing a flow mapping opened on line 3")."""
+    problem = getattr(exc, "problem", None) or str(exc)
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (column {mark.column + 1})" if mark is not None else ""
+    context, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+    text = f"invalid YAML{where}: {problem}"
+    if context:
+        opened = f" started on line {cmark.line + 1}" if cmark is not None and (mark is None or cmark.line != mark.line) else ""
+        text += f" ({context}{opened})"
+    if "\\t" in problem or "\t" in problem:
+        text += "; YAML indents with spaces, not tabs"
+    if problem.startswith("could not determine a constructor"):
+        text += "; scenario files hold plain data only (no tags such as !!python/...)"
+    return text
+
+
+def _duplicate_key(text: str) -> tuple[str, tuple[str | int, ...], int, int] | None:
+    """The first key given twice in one mapping: (key, its path, its line, the line of the first)."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError:
+        return None
+    stack: list[tuple[yaml.Node, tuple[str | int, ...]]] = [(root, ())] if root is not None else []
+    while stack:
+        node, path = stack.pop(0)
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key, value in node.value:
+                k = key.value if isinstance(key, yaml.ScalarNode) else id(key)
+                if k in seen:
+                    return str(k), (*path, str(k)), key.start_mark.line + 1, seen[k]
+                seen[k] = key.start_mark.line + 1
+                stack.append((value, (*path, str(k))))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((item, (*path, i)) for i, item in enumerate(node.value))
+    return None
 
 
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> tuple[Scenario, dict[tuple[str | int, ...], int]]:

@@ -73,6 +73,17 @@ def test_quadrotor_hover_keyframe_holds_1mm_over_2s(path: Path) -> None:
     np.testing.assert_allclose(data.sensor("imu_acc").data, [0.0, 0.0, 9.81], atol=1e-9)
 
 
+@pytest.mark.parametrize("path", [QUAD_XML, MODELS / "quadrotor" / "scene.xml"], ids=["quadrotor", "scene"])
+def test_quadrotor_steps_10s_quietly_at_hover_ctrl(path: Path) -> None:
+    model, data = load(path)
+    data.qpos[2] = 1.0
+    data.ctrl[:] = QuadrotorParams().hover_thrust
+    data.act[:] = QuadrotorParams().hover_thrust
+    mujoco.mj_step(model, data, nstep=round(10.0 / model.opt.timestep))
+    assert warning_counts(data) == [0] * int(mujoco.mjtWarning.mjNWARNING)
+    np.testing.assert_allclose(data.qpos, [0, 0, 1, 1, 0, 0, 0], atol=1e-9)
+
+
 def test_point_mass_hover_keyframe_holds() -> None:
     model, data = load(PM_XML)
     mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)

@@ -47,6 +47,16 @@ def test_mixed_fleet_steps_quietly() -> None:
         np.testing.assert_allclose(world.positions(), MIXED_P0, atol=1e-6)
 
 
+@pytest.mark.parametrize("integrator", ["euler", "rk4", "implicit", "implicitfast"])
+def test_mixed_fleet_steps_with_every_integrator(integrator: str) -> None:
+    world = build_world(MIXED, MIXED_P0, medium="sea", integrator=integrator, timestep=0.001)
+    assert world.timestep == 0.001
+    assert int(world.model.opt.integrator) == int(getattr(mujoco.mjtIntegrator, "mjINT_" + integrator.upper()))
+    world.step(1000)
+    assert all(v == 0 for v in world.warnings().values())
+    np.testing.assert_allclose(world.positions(), MIXED_P0, atol=1e-6)
+
+
 def overlapping(collide: bool, kind: str) -> mujoco.MjData:
     world = build_world(
         [(kind, None)] * 3,

@@ -21,7 +21,7 @@ import numpy as np
 
 from tracking.base import GRAVITY, BoolArray, FloatArray, RigidBodyState, TrackerOutput, as_agents
 from tracking.point_mass import limit_thrust_vector, quadratic_drag
-from tracking.rotations import quat_to_rotmat, vee
+from tracking.rotations import cross, quat_to_rotmat, vee
 
 ROTOR_DIRECTIONS = np.array([[1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [-1.0, -1.0]]) / math.sqrt(2.0)
 """(4, 2) unit vectors, body xy, from the centre of mass to each rotor."""
@@ -107,9 +107,9 @@ def desired_attitude(thrust_vector: FloatArray, yaw: FloatArray) -> FloatArray:
     """R_d (n, 3, 3): b3 along the thrust vectors (n, 3), b1 as close as possible to heading yaw (n,)."""
     b3 = thrust_vector / np.maximum(np.linalg.norm(thrust_vector, axis=1, keepdims=True), 1e-9)
     b1c = np.stack([np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)], axis=1)
-    b2 = np.cross(b3, b1c)
+    b2 = cross(b3, b1c)
     b2 /= np.maximum(np.linalg.norm(b2, axis=1, keepdims=True), 1e-9)
-    b1 = np.cross(b2, b3)
+    b1 = cross(b2, b3)
     return np.stack([b1, b2, b3], axis=2)
 
 
@@ -198,7 +198,7 @@ class GeometricController:
         w = state.angular_velocity
         kr = np.asarray(self.gains.attitude)
         kw = np.asarray(self.gains.rate)
-        result: FloatArray = -kr * e_r - kw * w + np.cross(w, self.inertia * w)
+        result: FloatArray = -kr * e_r - kw * w + cross(w, self.inertia * w)
         return result
 
     def command(

@@ -62,3 +62,12 @@ def planar_rotation(yaw: FloatArray) -> FloatArray:
     r[:, 1, 0] = s
     r[:, 1, 1] = c
     return r
+
+
+def cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise cross products of (n, 3) arrays (a faster np.cross for small stacks)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
