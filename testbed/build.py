@@ -7,6 +7,7 @@ it as :class:`InputError` naming the scenario field.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,8 @@ from guidance.laws import (
 from guidance.motion import MotionParameters, design_motion, predicted_speeds, predicted_velocities
 from guidance.rigidity import check_rigidity, henneberg_2d, tetrahedral_insertion
 from testbed.errors import InputError, InputErrors
-from testbed.scenario import Scenario
+from testbed.metrics import FREE, check_metric, ideal_plant_blocks, parse_metric_path, summary_skeleton
+from testbed.scenario import MAX_AGENTS, Scenario, _line_of, read_yaml
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,9 +73,14 @@ def build_shape(scn: Scenario, file: str) -> shapes.Shape:
             shape = shapes.Shape(p, g)
         else:
             assert spec.points is not None
-            lengths = {len(row) for row in spec.points}
-            if lengths != {scn.dimension}:
-                raise ValueError(f"every point needs {scn.dimension} coordinates (dimension is {scn.dimension})")
+            if len(spec.points) < 2:
+                raise ValueError(f"a formation needs at least 2 agents; got {len(spec.points)} point(s)")
+            if len(spec.points) > MAX_AGENTS:
+                raise ValueError(f"at most {MAX_AGENTS} agents are supported, got {len(spec.points)} points")
+            for i, row in enumerate(spec.points):
+                if len(row) != scn.dimension:
+                    raise InputError(f"point {i + 1} has {len(row)} coordinates but the dimension is {scn.dimension}",
+                                     file=file, field=f"{field}[{i}]")
             shape = shapes.points(spec.points)
     except ValueError as exc:
         raise InputError(str(exc), file=file, field=field) from None
@@ -90,24 +97,81 @@ def build_shape(scn: Scenario, file: str) -> shapes.Shape:
     return shape
 
 
+def check_incidence(B: list[list[int]], n: int, file: str) -> None:
+    """Shape and entries of an incidence matrix given verbatim (rows agents, columns edges)."""
+    field = "formation.incidence"
+    if not B:
+        raise InputError(f"the incidence matrix is empty; give one row per agent ({n}) and one column per edge",
+                         file=file, field=field)
+    width = len(B[0])
+    for i, row in enumerate(B):
+        if len(row) != width:
+            raise InputError(f"row {i + 1} has {len(row)} columns but row 1 has {width}; every row needs one "
+                             f"column per edge", file=file, field=f"{field}[{i}]")
+    if width == 0:
+        raise InputError("the incidence matrix has no columns; give one column per edge", file=file, field=field)
+    if len(B) != n:
+        raise InputError(f"the incidence matrix has {len(B)} rows but the shape has {n} agents (one row per agent)",
+                         file=file, field=field)
+    for i, row in enumerate(B):
+        for k, x in enumerate(row):
+            if x not in (-1, 0, 1):
+                raise InputError(f"row {i + 1}, column {k + 1} is {x}; entries must be -1, 0 or +1",
+                                 file=file, field=f"{field}[{i}]")
+    seen: dict[tuple[int, int], int] = {}
+    for k in range(width):
+        col = [row[k] for row in B]
+        plus = [i for i, x in enumerate(col) if x == 1]
+        minus = [i for i, x in enumerate(col) if x == -1]
+        if len(plus) != 1 or len(minus) != 1:
+            raise InputError(f"column {k + 1} must hold exactly one +1 (tail) and one -1 (head); it has "
+                             f"{len(plus)} +1 and {len(minus)} -1", file=file, field=field)
+        pair = (min(plus[0], minus[0]), max(plus[0], minus[0]))
+        if pair in seen:
+            raise InputError(f"columns {seen[pair] + 1} and {k + 1} join the same agents ({pair[0] + 1} and "
+                             f"{pair[1] + 1}): a duplicate edge", file=file, field=field)
+        seen[pair] = k
+
+
+def check_edges(edges: list[list[int]], n: int, file: str) -> None:
+    """[tail, head] pairs numbered from 1: agents that exist, no loops, no edge twice."""
+    seen: dict[tuple[int, int], int] = {}
+    for k, (t, h) in enumerate(edges):
+        field = f"formation.edges[{k}]"
+        for a in (t, h):
+            if not 1 <= a <= n:
+                hint = " (agents are numbered from 1)" if a == 0 else ""
+                raise InputError(f"edge {k + 1} [{t}, {h}] names agent {a}, but the shape has {n} agents (1 to {n})"
+                                 f"{hint}", file=file, field=field)
+        if t == h:
+            raise InputError(f"edge {k + 1} joins agent {t} to itself", file=file, field=field)
+        pair = (min(t, h), max(t, h))
+        if pair in seen:
+            raise InputError(f"edges {seen[pair] + 1} and {k + 1} join the same agents ({pair[0]} and {pair[1]}): "
+                             f"a duplicate edge", file=file, field=field)
+        seen[pair] = k
+
+
 def build_graph(scn: Scenario, shape: shapes.Shape, file: str) -> Graph:
     f = scn.formation
     try:
         if f.incidence is not None:
-            widths = {len(r) for r in f.incidence}
-            if len(widths) != 1:
-                raise InputError("every row of the incidence matrix needs the same number of columns (edges)",
-                                 file=file, field="formation.incidence")
+            check_incidence(f.incidence, shape.n, file)
             graph = Graph.from_incidence(f.incidence)
             where = "formation.incidence"
         elif f.edges is not None:
+            if not f.edges:
+                raise InputError("formation.edges is empty; give [tail, head] pairs (agents numbered from 1)",
+                                 file=file, field="formation.edges")
+            check_edges(f.edges, shape.n, file)
             graph = Graph.from_edges(f.edges, shape.n, base=1)
             where = "formation.edges"
         else:
             graph = shape.graph
             where = "formation.shape"
             if graph.num_edges == 0:
-                raise InputError("explicit points need incidence or edges", file=file, field="formation")
+                raise InputError("a shape given by points has no default edges; add formation.incidence or "
+                                 "formation.edges", file=file, field="formation")
     except GraphError as exc:
         field = "formation.incidence" if f.incidence is not None else "formation.edges"
         if exc.index and f.edges is not None:
@@ -129,7 +193,8 @@ def build_formation(scn: Scenario, file: str) -> Formation:
     if scn.formation.mismatch is not None:
         if len(scn.formation.mismatch) != graph.num_edges:
             raise InputError(
-                f"needs one value per edge ({graph.num_edges}), got {len(scn.formation.mismatch)}",
+                f"needs one value per edge ({graph.num_edges}), got {len(scn.formation.mismatch)}"
+                f"{_edges_from(scn)}",
                 file=file,
                 field="formation.mismatch",
             )
@@ -157,7 +222,8 @@ def motion_parameters(scn: Scenario, formation: Formation, file: str) -> MotionP
         assert spec.mu is not None and spec.mu_tilde is not None
         for name, vec in (("mu", spec.mu), ("mu_tilde", spec.mu_tilde)):
             if len(vec) != E:
-                raise InputError(f"needs one value per edge ({E}), got {len(vec)}", file=file, field=f"guidance.motion.{name}")
+                raise InputError(f"needs one value per edge ({E}), got {len(vec)}{_edges_from(scn)}", file=file,
+                                 field=f"guidance.motion.{name}")
         return MotionParameters(np.asarray(spec.mu, float), np.asarray(spec.mu_tilde, float))
     m = scn.dimension
     vel = np.zeros(m) if spec.velocity is None else np.asarray(spec.velocity, float)
@@ -187,7 +253,8 @@ def build_law(scn: Scenario, formation: Formation, file: str) -> tuple[Law, Moti
     mu_hat0 = None
     if g.mu_hat0 is not None:
         if len(g.mu_hat0) != E:
-            raise InputError(f"needs one value per edge ({E}), got {len(g.mu_hat0)}", file=file, field="guidance.mu_hat0")
+            raise InputError(f"needs one value per edge ({E}), got {len(g.mu_hat0)}{_edges_from(scn)}", file=file,
+                             field="guidance.mu_hat0")
         mu_hat0 = np.asarray(g.mu_hat0, float)
     params = None
     bias = range_bias(scn, formation.n, file)
@@ -238,7 +305,8 @@ def initial_state(scn: Scenario, formation: Formation, rng: np.random.Generator,
         centre = np.zeros(m)
         if around.offset is not None:
             if len(around.offset) != m:
-                raise InputError(f"needs {m} components", file=file, field="initial.positions.around_shape.offset")
+                raise InputError(f"needs {m} components (dimension {m}), got {len(around.offset)}", file=file,
+                                 field="initial.positions.around_shape.offset")
             centre = np.asarray(around.offset, float)
         body = formation.shape - formation.shape.mean(axis=0)
         p0 = body + centre + rng.normal(0.0, around.sigma, size=(n, m))
@@ -258,7 +326,8 @@ def initial_state(scn: Scenario, formation: Formation, rng: np.random.Generator,
 
 def _explicit(rows: list[list[float]], n: int, m: int, file: str, field: str) -> FloatArray:
     if len(rows) != n:
-        raise InputError(f"needs one row per agent ({n}), got {len(rows)}", file=file, field=field)
+        raise InputError(f"needs one row per agent ({n}), got {len(rows)}; the shape (formation.shape) has {n} agents",
+                         file=file, field=field)
     for i, row in enumerate(rows):
         if len(row) != m:
             raise InputError(f"needs {m} coordinates (dimension {m}), got {len(row)}", file=file, field=f"{field}[{i}]")
@@ -266,20 +335,76 @@ def _explicit(rows: list[list[float]], n: int, m: int, file: str, field: str) ->
 
 
 def build(scn: Scenario, file: str) -> Built:
-    """Build and check everything; raises InputError (or InputErrors) naming the field."""
+    """Build and check everything; raises InputError (or InputErrors) naming the field and line."""
+    try:
+        return _build(scn, file)
+    except InputError as exc:
+        raise _with_lines(exc, file) from None
+
+
+def _with_lines(exc: InputError, file: str) -> InputError:
+    """Fill in the line of each error from the scenario file (build errors know only the field)."""
+    errors = exc.errors if isinstance(exc, InputErrors) else [exc]
+    if all(e.line is not None or not e.field or e.file != file for e in errors):
+        return exc
+    try:
+        _, lines = read_yaml(Path(file))
+    except InputError:
+        return exc
+    for e in errors:
+        if e.line is None and e.field and e.file == file:
+            try:
+                loc = parse_metric_path(e.field)
+            except ValueError:
+                continue
+            e.line = _line_of(lines, loc)
+    return exc
+
+
+def _edges_from(scn: Scenario) -> str:
+    f = scn.formation
+    if f.incidence is not None:
+        return " (the edges are the columns of formation.incidence)"
+    if f.edges is not None:
+        return " (the edges of formation.edges)"
+    return f" (the edges of the {f.shape.kind}'s default graph)"
+
+
+def _rigidity_error(scn: Scenario, formation: Formation, analysis: dict[str, Any], file: str) -> InputError:
+    f = scn.formation
+    where = "formation.incidence" if f.incidence is not None else "formation.edges" if f.edges is not None else \
+        "formation"
+    n, m, E = formation.n, formation.dimension, formation.graph.num_edges
+    if not analysis["connected"]:
+        what = "disconnected (some agents are not linked to the others)"
+    else:
+        what = (f"not infinitesimally rigid (rigidity rank {analysis['rigidity_rank']}, needs "
+                f"{analysis['required_rank']})")
+        if E < analysis["required_rank"]:
+            what += f": {E} edges, and {n} agents in {m}D need at least {analysis['required_rank']}"
+    return InputError(f"the framework is {what}; set formation.allow_flexible: true to run it anyway",
+                      file=file, field=where)
+
+
+def _build(scn: Scenario, file: str) -> Built:
     formation = build_formation(scn, file)
     analysis: dict[str, Any] = rigidity_analysis(formation)
+    errors: list[InputError] = []
     if not analysis["rigid"] and not scn.formation.allow_flexible:
-        what = "disconnected" if not analysis["connected"] else (
-            f"not infinitesimally rigid (rigidity rank {analysis['rigidity_rank']}, "
-            f"needs {analysis['required_rank']})"
-        )
-        raise InputError(f"the framework is {what}; set formation.allow_flexible: true to run it anyway",
-                         file=file, field="formation")
-    law, params = build_law(scn, formation, file)
+        errors.append(_rigidity_error(scn, formation, analysis, file))
     rng = np.random.default_rng(scn.initial.seed)
     init_rng, rest_rng = rng.spawn(2)
-    p0, v0 = initial_state(scn, formation, init_rng, file)
+    steps: list[Any] = []
+    for step in (lambda: build_law(scn, formation, file), lambda: initial_state(scn, formation, init_rng, file)):
+        try:
+            steps.append(step())
+        except InputErrors as exc:
+            errors.extend(exc.errors)
+        except InputError as exc:
+            errors.append(exc)
+    if errors:  # independent problems, reported together
+        raise errors[0] if len(errors) == 1 else InputErrors(errors)
+    (law, params), (p0, v0) = steps
     analysis["estimator_bound"] = None
     if scn.guidance.law == "estimator-velocity":
         from guidance.analysis import estimator_error_bound
@@ -316,10 +441,31 @@ def build(scn: Scenario, file: str) -> Built:
             analysis["predicted_motion"]["acceleration_term_exact"] = law.exact_distributed
     analysis["warnings"] = _ignored_fields(scn)
     built = Built(scn, formation, law, p0, v0, analysis, rest_rng, params, file)
+    check_expectations(built)
     from testbed.vehicles import check_vehicles
 
     analysis["warnings"] += check_vehicles(built)
     return built
+
+
+def check_expectations(built: Built) -> None:
+    """Every ``expect`` metric names something summary.json will hold (checked before the run)."""
+    scn = built.scenario
+    if scn.plant == "ideal":
+        blocks: dict[str, Any] | None = ideal_plant_blocks()
+    else:  # a vehicle plant: its twin's block is a state block; its other blocks are its own
+        twin = summary_skeleton(built, {})["final"]
+        blocks = {"ideal": {k: twin[k] for k in twin if k not in ("max_error_norm", "within_estimator_bound",
+                                                                   "steady")}, "": FREE}
+    skeleton = summary_skeleton(built, blocks)
+    errors = []
+    for i, exp in enumerate(scn.expect):
+        condition = next(c for c in ("equals", "near", "below", "above") if getattr(exp, c) is not None)
+        problem = check_metric(skeleton, exp.metric, condition, scn.guidance.law)
+        if problem is not None:
+            errors.append(InputError(problem, file=built.file, field=f"expect[{i}].metric"))
+    if errors:
+        raise errors[0] if len(errors) == 1 else InputErrors(errors)
 
 
 def _ignored_fields(scn: Scenario) -> list[str]:

@@ -272,7 +272,8 @@ def analysis_markdown(built: Built) -> str:
 def summary_markdown(summary: Mapping[str, Any] | None) -> str:
     """Final metrics and expectations as markdown; wall-clock values are left out (determinism)."""
     if summary is None:
-        return "# summary\n\nThe run raised before it could be summarised; the recording holds every sample up to then.\n"
+        return ("# summary\n\nThe run raised before it could be summarised; "
+                "the recording holds every sample up to then.\n")
     final = summary.get("final", {})
     lines = [f"# {summary.get('name', '')}: {summary.get('status', '')}", ""]
     if "passed" in summary:
@@ -537,6 +538,17 @@ class Recorder:
             elif key == "gap":
                 rec.log("tracking/gap_to_ideal/max", rr.SeriesLines(colors=(220, 0, 0), names="max gap"), static=True)
                 rec.log("tracking/gap_to_ideal/mean", rr.SeriesLines(colors=(0, 0, 0), names="mean gap"), static=True)
+            elif key == "saturated":
+                rec.log("tracking/saturated", rr.SeriesLines(colors=(148, 103, 189), names="saturated agents",
+                                                             widths=1.0), static=True)
+            elif key == "accel_desired" and self.per_agent and not self.second_order:
+                for i in range(n):
+                    rec.log(f"accel/{i + 1}/desired", rr.SeriesLines(
+                        colors=list(AXIS_COLORS[:m]), names=[f"{i + 1} {a} desired" for a in AXES[:m]],
+                        widths=[1.0] * m), static=True)
+            elif key == "accel_desired" and not self.second_order:
+                rec.log("accel/desired/max_norm", rr.SeriesLines(colors=(0, 0, 0), names="max ||a_desired||",
+                                                                 widths=1.5), static=True)
             elif key == "ideal_p":
                 rec.log("world/ideal/agents", rr.Points3D.from_fields(
                     colors=np.concatenate([self.colors, np.full((n, 1), 110, np.uint8)], axis=1),
@@ -549,8 +561,7 @@ class Recorder:
                 size = 0.04 * float(self.d.max(initial=1.0))
                 if self.per_agent:
                     for i in range(n):
-                        rec.log(f"world/vehicles/{i + 1}", rr.Transform3D.from_fields(axis_length=2.0 * size),
-                                static=True)
+                        rec.log(f"world/vehicles/{i + 1}", rr.TransformAxes3D(2.0 * size), static=True)
                         rec.log(f"world/vehicles/{i + 1}/body", rr.Boxes3D(
                             half_sizes=[size, size, 0.3 * size], colors=self.colors[i], fill_mode="solid"),
                             static=True)
@@ -600,6 +611,12 @@ class Recorder:
             speed = np.sqrt(np.einsum("kij,kij->ki", v, v))
             u = np.asarray(block.output, dtype=np.float64)
             mu_hat = None if block.mu_hat is None else np.asarray(block.mu_hat, dtype=np.float64)
+            # what the trackers are asked for: the vehicles' own column, else the second-order law's output
+            a_des = block.extras.get("accel_desired")
+            if a_des is not None:
+                a_des = np.asarray(a_des, dtype=np.float64).reshape(K, n, -1)
+            elif self.second_order:
+                a_des = u
             series: list[tuple[str, str, np.ndarray]] = []  # (entity, plot, values (K,) or (K, m))
             if self.per_agent:
                 for k, name in enumerate(self.edge_names):
@@ -609,8 +626,8 @@ class Recorder:
                 if mu_hat is not None:
                     series += [(f"estimator/mu_hat/{name}", "estimator", mu_hat[:, k])
                                for k, name in enumerate(self.edge_names)]
-                if self.second_order:
-                    series += [(f"accel/{i + 1}/desired", "accel" if i == 0 else "", u[:, i]) for i in range(n)]
+                if a_des is not None:
+                    series += [(f"accel/{i + 1}/desired", "accel" if i == 0 else "", a_des[:, i]) for i in range(n)]
             else:
                 series += [("speed/max", "speed", speed.max(axis=1)), ("speed/mean", "speed", speed.mean(axis=1)),
                            ("speed/min", "speed", speed.min(axis=1))]
@@ -620,9 +637,10 @@ class Recorder:
                                ("errors/distance/rms", "distance", np.sqrt(np.mean(d_err * d_err, axis=1)))]
                 if mu_hat is not None and E:
                     series.append(("estimator/mu_hat_error/max_abs", "estimator", np.abs(mu_hat - self.mu).max(axis=1)))
-                if self.second_order:
-                    series.append(("accel/desired/max_norm", "accel", np.sqrt(np.einsum("kij,kij->ki", u, u)).max(axis=1)))
-            series += self._extra_series(block, u)
+                if a_des is not None:
+                    norm = np.sqrt(np.einsum("kij,kij->ki", a_des, a_des)).max(axis=1)
+                    series.append(("accel/desired/max_norm", "accel", norm))
+            series += self._extra_series(block, a_des)
             for entity, group, values in series:
                 out.scalars(full, entity, values)
                 if group:
@@ -645,7 +663,7 @@ class Recorder:
         out[:, :, 1] = P[:, self.heads]
         return out.reshape(-1, 2, 3)
 
-    def _extra_series(self, block: Block, u: FloatArray) -> list[tuple[str, str, np.ndarray]]:
+    def _extra_series(self, block: Block, a_des: FloatArray | None) -> list[tuple[str, str, np.ndarray]]:
         """The time series of the vehicle extras (tracked accelerations, gap to the ideal twin)."""
         x = block.extras
         out: list[tuple[str, str, np.ndarray]] = []
@@ -654,8 +672,8 @@ class Recorder:
             a = np.asarray(x["accel_tracked"], dtype=np.float64).reshape(K, n, -1)
             if self.per_agent:
                 out += [(f"accel/{i + 1}/tracked", "accel" if i == 0 else "", a[:, i]) for i in range(n)]
-            else:
-                diff = a - u
+            elif a_des is not None:
+                diff = a - a_des
                 out.append(("accel/tracking_error/max_norm", "accel",
                             np.sqrt(np.einsum("kij,kij->ki", diff, diff)).max(axis=1)))
         if "gap" in x:
@@ -665,6 +683,9 @@ class Recorder:
             else:
                 out += [("tracking/gap_to_ideal/max", "gap", gap.max(axis=1)),
                         ("tracking/gap_to_ideal/mean", "gap", gap.mean(axis=1))]
+        if "saturated" in x:
+            sat = np.asarray(x["saturated"], dtype=np.float64).reshape(K, n)
+            out.append(("tracking/saturated", "", sat.sum(axis=1)))
         return out
 
     def _add_world_extras(self, out: _Batches, block: Block, P: np.ndarray, index: np.ndarray) -> None:
@@ -841,7 +862,7 @@ def default_blueprint(layout: _Layout, ranges: Mapping[str, tuple[float, float]]
     plots.append(series("distance errors ||z_k|| - d_k", "errors/distance/**", "distance"))
     if layout.energy:
         plots.append(series("Lyapunov function V", "energy/**", "energy"))
-    if layout.second_order:
+    if layout.second_order or layout.vehicles:
         if layout.per_agent:
             what = "desired (thin) and tracked" if layout.vehicles else "desired"
             plots.append(series(f"acceleration of agent 1: {what}", "accel/1/**", "accel"))
@@ -863,11 +884,23 @@ def default_blueprint(layout: _Layout, ranges: Mapping[str, tuple[float, float]]
 # -- reading a recording back -------------------------------------------------------------------
 
 
+def _flat(col: pa.Array) -> np.ndarray:
+    """All leaf values of a (nested) list column, as numpy."""
+    while pa.types.is_list(col.type) or pa.types.is_fixed_size_list(col.type) or pa.types.is_large_list(col.type):
+        col = col.flatten()
+    out: np.ndarray = col.to_numpy(zero_copy_only=False)
+    return out
+
+
 @dataclass
 class RecordingData:
-    """A recording read back: temporal components per entity (times in seconds) and static ones."""
+    """A recording read back: per entity and component, the times (s) and rows of each chunk.
 
-    temporal: dict[str, dict[str, tuple[np.ndarray, list[Any]]]]
+    ``temporal[entity][component]`` is a list of (t (K,), Arrow list column of K rows), sorted by
+    time; ``static[entity][component]`` is the last static value as Python data.
+    """
+
+    temporal: dict[str, dict[str, list[tuple[np.ndarray, pa.Array]]]]
     static: dict[str, dict[str, Any]]
     recording_id: str | None
     application_id: str | None
@@ -876,19 +909,31 @@ class RecordingData:
     def entities(self) -> list[str]:
         return sorted(set(self.temporal) | set(self.static))
 
+    def has(self, entity: str, component: str = "Scalars:scalars") -> bool:
+        return component in self.temporal.get(entity, {})
+
     def times(self, entity: str, component: str = "Scalars:scalars") -> np.ndarray:
-        return self.temporal[entity][component][0]
+        parts = self.temporal[entity][component]
+        return np.concatenate([t for t, _ in parts]) if parts else np.zeros(0)
+
+    def array(self, entity: str, component: str, *inner: int) -> tuple[np.ndarray, np.ndarray]:
+        """(t (K,), values (K, *inner)): a component with the same number of values in every row."""
+        t = self.times(entity, component)
+        vals = np.concatenate([_flat(col) for _, col in self.temporal[entity][component]])
+        return t, vals.astype(np.float64).reshape(t.shape[0], *inner) if t.size else vals.reshape(0, *inner)
 
     def scalars(self, entity: str) -> tuple[np.ndarray, np.ndarray]:
-        """(t (K,), values (K,) or (K, k)) of a Scalars entity."""
-        t, rows = self.temporal[entity]["Scalars:scalars"]
-        vals = np.asarray(rows, dtype=np.float64)
-        return t, vals[:, 0] if vals.ndim == 2 and vals.shape[1] == 1 else vals
+        """(t (K,), values (K,) for one series or (K, k) for k series) of a Scalars entity."""
+        t, v = self.array(entity, "Scalars:scalars", -1)
+        return t, v[:, 0] if v.ndim == 2 and v.shape[1] == 1 else v
 
-    def positions(self, entity: str) -> tuple[np.ndarray, np.ndarray]:
-        """(t (K,), positions (K, n, 3)) of a Points3D entity with n points per row."""
-        t, rows = self.temporal[entity]["Points3D:positions"]
-        return t, np.asarray(rows, dtype=np.float64)
+    def positions(self, entity: str = "world/agents") -> tuple[np.ndarray, np.ndarray]:
+        """(t (K,), positions (K, n, 3)) of a Points3D entity with n points in every row."""
+        return self.array(entity, "Points3D:positions", -1, 3)
+
+    def rows(self, entity: str, component: str) -> list[Any]:
+        """The rows of any component as Python data (slow; for checks)."""
+        return [r for _, col in self.temporal[entity][component] for r in col.to_pylist()]
 
     def text(self, entity: str) -> str | None:
         doc = self.static.get(entity, {}).get("TextDocument:text")
@@ -896,13 +941,13 @@ class RecordingData:
 
 
 def read_recording(path: str | Path) -> RecordingData:
-    """Read the first recording of an .rrd file (complete or cut short) into numpy arrays."""
+    """Read the first recording of an .rrd file (complete, or cut short without a footer)."""
     reader = rr.chunk.RrdReader(str(path))
     stores = reader.recordings()
     if not stores:
         raise ValueError(f"{path}: no recording in this file")
     store = stores[0]
-    temporal: dict[str, dict[str, list[tuple[np.ndarray, list[Any]]]]] = {}
+    temporal: dict[str, dict[str, list[tuple[np.ndarray, pa.Array]]]] = {}
     static: dict[str, dict[str, Any]] = {}
     for chunk in reader.stream(store=store).to_chunks():
         entity = chunk.entity_path.lstrip("/")
@@ -915,26 +960,21 @@ def read_recording(path: str | Path) -> RecordingData:
             continue
         if TIMELINE not in rb.schema.names:
             continue
-        t = rb.column(TIMELINE).cast("int64").to_numpy().astype(np.float64) * 1e-9
-        comp_t = temporal.setdefault(entity, {})
+        t = rb.column(TIMELINE).cast(pa.int64()).to_numpy().astype(np.float64) * 1e-9
         for nm in names:
-            comp_t.setdefault(nm, []).append((t, rb.column(nm).to_pylist()))  # type: ignore[attr-defined]
-    merged: dict[str, dict[str, tuple[np.ndarray, list[Any]]]] = {}
-    for entity, comps in temporal.items():
-        merged[entity] = {}
-        for nm, parts in comps.items():  # type: ignore[assignment]
-            t = np.concatenate([pt for pt, _ in parts])
-            rows = [r for _, rs in parts for r in rs]
-            order = np.argsort(t, kind="stable")
-            merged[entity][nm] = (t[order], [rows[i] for i in order])
-    return RecordingData(merged, static, store.recording_id, getattr(store, "application_id", None))
+            temporal.setdefault(entity, {}).setdefault(nm, []).append((t, rb.column(nm)))
+    for comps in temporal.values():
+        for nm, parts in comps.items():
+            parts.sort(key=lambda part: float(part[0][0]) if part[0].size else 0.0)
+            comps[nm] = parts
+    return RecordingData(temporal, static, store.recording_id, getattr(store, "application_id", None))
 
 
 __all__ = [
     "PAPER_COLORS",
     "PER_AGENT_LIMIT",
-    "RecordingData",
     "Recorder",
+    "RecordingData",
     "agent_colors",
     "best_fit_shape",
     "default_blueprint",

@@ -135,9 +135,11 @@ class UnderactuatedVessel:
 
     The heading follows the direction of (world velocity + lookahead * a_des) (lookahead in s);
     when that vector is shorter than ``min_speed`` m/s, it follows desired_yaw if given, else
-    the current heading. Surge force: m (a_des . b1) + D_u(u), the along-heading component of the
-    desired acceleration with damping compensation; the across-heading component is left to the
-    turn. Yaw moment: PD on the heading with damping compensation.
+    the current heading. Sideslip left by a turn (sway velocity) is not steered out: it decays
+    with the sway damping (time constant m / Y_v, 33 s at low speed for the default vessel).
+    Surge force: m (a_des . b1) + D_u(u), the along-heading component of the desired acceleration
+    with damping compensation; the across-heading component is left to the turn. Yaw moment: PD
+    on the heading with damping compensation.
     """
 
     nu = 2

@@ -1,0 +1,27 @@
+name: order-first
+description: >-
+  First-order guidance of the same motion as order-second: the single-integrator motion law
+  outputs desired velocities, and a velocity loop (a = 2 (v_des - v)) turns them into the
+  accelerations the geometric controller tracks. The loop lags the rotating velocity field, so
+  the shape is distorted and the tracked accelerations differ from what the motion needs: the
+  reason the paper wants second-order guidance for vehicles.
+dimension: 3
+formation:
+  shape: {tetrahedron: {side: 2.0}}
+guidance:
+  law: first-order-motion
+  c1: 2.0
+  c2: 0.5
+  rate: 100
+  motion: {velocity: [0, 0, 0.3], angular_velocity: [0, 0, 0.6]}
+initial:
+  positions: {around_shape: {sigma: 0.1, offset: [0, 0, 2]}}
+  seed: 0
+plant: {vehicle: quadrotor, tracker: geometric}
+tracking: {rate: 500}
+sim: {duration: 30, dt: 0.002}
+expect:
+  - {metric: final.max_abs_distance_error, above: 0.1}    # order-second: below 0.01
+  - {metric: tracking.accel_rms_error[0], above: 1.0}     # order-second: below 0.2
+  - {metric: tracking.max_gap_to_ideal, above: 1.0}
+  - {metric: ideal.max_abs_distance_error, below: 1.0e-6} # the law itself is fine on single integrators
