@@ -29,7 +29,7 @@ from testbed.record import AXES, RANGE_FROM, RecordingData, agent_colors, edge_c
 from testbed.viewer import resolve_recording
 
 FORMATS = ("png", "pdf", "svg")
-STYLE = {
+STYLE: dict[str, Any] = {
     "font.family": "serif",
     "font.size": 9,
     "axes.titlesize": 9,
@@ -78,8 +78,10 @@ class _Run:
         self.name = str(scenario.get("name", "run"))
         self.dimension = int(scenario.get("dimension", 3))
         self.law = str((scenario.get("guidance") or {}).get("law", ""))
-        self.t, self.p = data.positions("world/agents") if data.has("world/agents", "Points3D:positions") else (
-            np.zeros(0), np.zeros((0, 0, 3)))
+        self.t: np.ndarray = np.zeros(0)
+        self.p: np.ndarray = np.zeros((0, 0, 3))
+        if data.has("world/agents", "Points3D:positions"):
+            self.t, self.p = data.positions("world/agents")
         self.n = self.p.shape[1]
         self.colors = _rgb(agent_colors(self.n))
 
@@ -344,7 +346,7 @@ def make_plots(path: str | Path, out: str | Path | None = None, *, fmt: str = "p
     except (ValueError, OSError) as exc:
         raise InputError(f"cannot read the recording: {exc}", file=str(rrd)) from None
     written = []
-    with rc_context(STYLE):
+    with rc_context(STYLE):  # type: ignore[arg-type]
         for name, make in FIGURES.items():
             fig = make(run, Figure)
             if fig is not None:

@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pyarrow as pa
+import pyarrow as pa  # type: ignore[import-untyped]
 import rerun as rr
 import rerun.blueprint as rrb
 import yaml
@@ -332,6 +332,8 @@ class _Layout:
     p0: np.ndarray  # where the camera looks: the start, and the end once the run is over
     scale: float
     t_range: tuple[float, float] = (0.0, 1.0)  # the plots' time axis
+    start: np.ndarray | None = None  # the start positions, framed with p0 when near
+    velocity: np.ndarray | None = None  # the formation's mean velocity at p0 (where the camera goes)
 
 
 class _Batches:
@@ -415,6 +417,7 @@ class Recorder:
         self._extras_styled: set[str] = set()
         self._trail_last: dict[str, np.ndarray] = {}
         self._p_last: np.ndarray | None = None
+        self._v_last: np.ndarray | None = None
         # y ranges of the plots over the last 90 % of the run (the default layout's axes)
         self.range_from = RANGE_FROM * scn.sim.duration
         self._ranges: dict[str, tuple[float, float]] = {}
@@ -583,6 +586,7 @@ class Recorder:
             self.t_first = float(t[0])
         self.t_last = float(t[-1])
         self._p_last = np.asarray(block.p[-1], dtype=np.float64)
+        self._v_last = np.asarray(block.v[-1], dtype=np.float64).mean(axis=0)
         index = self.samples + np.arange(K)
         self.samples += K
         if block.extras:
@@ -783,6 +787,7 @@ class Recorder:
                 # the same layout, its plots' y axes fitted to the run after its initial transient
                 layout = replace(self.layout, t_range=(self.t_first or 0.0, max(self.t_last or 0.0, 1e-9)),
                                  p0=self._p_last if self._p_last is not None else self.layout.p0,
+                                 start=self.layout.p0, velocity=self._v_last,
                                  vehicles=self.layout.vehicles or bool(self._extras_styled))
                 self.rec.send_blueprint(default_blueprint(layout, self.plot_ranges()),
                                         make_active=True, make_default=True)
@@ -812,17 +817,47 @@ def _fixed_ids(container: Any, prefix: str = "root") -> None:
             _fixed_ids(child, f"{prefix}/{i}")
 
 
+def _side_view(velocity: np.ndarray | None) -> np.ndarray:
+    """A unit vector from the formation to the camera: beside and a little ahead of its travel,
+    so that the trails behind it recede across the view; oblique from above when it is at rest."""
+    default = np.array([1.0, -1.3, 0.8]) / np.linalg.norm([1.0, -1.3, 0.8])
+    if velocity is None or not np.isfinite(velocity).all():
+        return default
+    v = _pad3(np.asarray(velocity, dtype=np.float64)).astype(np.float64)
+    speed = float(np.linalg.norm(v))
+    if speed < 1e-9:
+        return default
+    u = v / speed
+    side = np.cross(u, [0.0, 0.0, 1.0])
+    if np.linalg.norm(side) < 0.3:  # travelling (nearly) vertically
+        side = np.cross(u, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(side, u)
+    d = side + 0.5 * u + 0.35 * up * np.sign(up[2] or 1.0)
+    out: np.ndarray = d / np.linalg.norm(d)
+    return out
+
+
 def _eye(layout: _Layout) -> rrb.EyeControls3D | None:
-    """A camera on the formation (from above for planar ones) that follows the agents."""
+    """A camera on the formation (from above for planar ones) that follows the agents.
+
+    It frames the formation at ``layout.p0`` and, when they are not far away, the start positions
+    too (a formation that travels far is framed alone; the trails lead off screen).
+    """
     p = _pad3(np.asarray(layout.p0, dtype=np.float64)).astype(np.float64)
     if not np.isfinite(p).all():
         return None
     c = p.mean(axis=0)
-    extent = max(float(np.ptp(p, axis=0).max(initial=0.0)), layout.scale, 1e-9)
+    radius = max(float(np.linalg.norm(p - c, axis=1).max(initial=0.0)), 0.5 * layout.scale, 1e-9)
+    if layout.start is not None:
+        start = _pad3(np.asarray(layout.start, dtype=np.float64)).astype(np.float64)
+        far = float(np.linalg.norm(start - c, axis=1).max(initial=0.0)) if np.isfinite(start).all() else np.inf
+        if far < 4.0 * radius:
+            radius = max(radius, far)
     if layout.planar:
-        offset = np.array([0.0, -0.05, 1.0]) * 2.2 * extent
+        offset = np.array([0.0, -0.05, 1.0]) * 2.6 * radius
     else:
-        offset = np.array([1.0, -1.3, 0.8]) / np.linalg.norm([1.0, -1.3, 0.8]) * 4.0 * extent
+        offset = _side_view(layout.velocity) * 6.0 * radius
     return rrb.EyeControls3D(position=(c + offset).tolist(), look_target=c.tolist(), eye_up=[0.0, 0.0, 1.0],
                              tracking_entity="world/agents")
 
@@ -839,7 +874,7 @@ def default_blueprint(layout: _Layout, ranges: Mapping[str, tuple[float, float]]
     overrides: dict[str, Any] = {"world/trails": trails_range, "world/ideal/trails": trails_range}
     eye = _eye(layout)
     world = rrb.Spatial3DView(
-        origin="world", name="world", overrides=overrides, eye_controls=eye,
+        origin="world", name="world", overrides=overrides, eye_controls=eye,  # type: ignore[arg-type]
         background=rrb.Background(kind="GradientBright"),
     )
     white = rrb.archetypes.PlotBackground(color=[255, 255, 255], show_grid=True)

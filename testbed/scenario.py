@@ -300,6 +300,9 @@ class TrackingSpec(_Model):
     )
     altitude_stiffness: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D, 1/s²")
     altitude_damping: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D, 1/s")
+    backend: Literal["auto", "numpy"] = Field(
+        "auto", description="auto: compiled tracking ticks where available (same commands), numpy: the reference"
+    )
 
 
 class SensorSpec(_Model):

@@ -169,8 +169,10 @@ def acceleration_limits(vehicle: str, params: Any) -> tuple[float, float]:
         g = params.gravity
         return g * math.tan(params.max_tilt), params.max_thrust / params.mass - g
     if vehicle == "quadrotor":
+        import tracking as tr
+
         g = params.gravity
-        return g * math.tan(math.radians(35.0)), 4 * params.max_rotor_thrust / params.mass - g
+        return g * math.tan(tr.GeometricGains().max_tilt), 4 * params.max_rotor_thrust / params.mass - g
     a = params.max_force[0] / params.mass
     return a, a
 
@@ -276,28 +278,35 @@ class VehiclePlant:
         self._sat_count = np.zeros(n)
         self._ticks = 0
         self._states: dict[str, Any] = {}
+        self._fast = [self._make_fast(group, tracker) for group, tracker in zip(self.groups, self.trackers, strict=True)]
         self.twin = IdealPlant(self.law, built.p0, built.v0, self.dt, "rk4", scn.sim.duration)
         self.max_gap = 0.0
-        self._read()
+        self._read_kinematics()
         self._guidance_tick()
         self._tracking_tick()
 
+    def _make_fast(self, group: Group, tracker: Any) -> Any:
+        """The compiled tick for a group that is a whole vehicle kind under 3-D second-order guidance."""
+        from testbed.fast_tracking import make_fast_tracker
+
+        kind = KIND[group.spec.vehicle]
+        if self.built.scenario.tracking.backend == "numpy":
+            return None
+        if self.m != 3 or self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
+            return None
+        ft = make_fast_tracker(tracker, self.world, kind)
+        if ft is None:
+            return None
+        # the kernel walks the kind's rows; row r is global agent world.agents(kind)[r]
+        return ft, np.ascontiguousarray(self.world.agents(kind), dtype=np.int64)
+
     # --- the multi-rate loop ---------------------------------------------------------------
 
-    def _read(self) -> None:
+    def _read_kinematics(self) -> None:
+        """Positions and velocities of every agent, guidance frame (what the guidance measures)."""
         m = self.m
-        for kind in self.kinds:
-            st = self.world.read_state(kind)
-            self._states[kind] = st
-            idx = self.world.agents(kind)
-            self.p_true[idx] = st.position[:, :m]
-            self.v_true[idx] = st.velocity[:, :m]
-            self.a_meas[idx] = st.acceleration[:, :m]
-            if hasattr(st, "quat"):
-                self.quat[idx] = st.quat
-            else:
-                half = 0.5 * st.yaw
-                self.quat[idx] = np.stack([np.cos(half), np.zeros_like(half), np.zeros_like(half), np.sin(half)], 1)
+        self.p_true[...] = self.world.positions()[:, :m]
+        self.v_true[...] = self.world.velocities()[:, :m]
 
     def _guidance_tick(self) -> None:
         p, v = self.p_true, self.v_true
@@ -310,41 +319,63 @@ class VehiclePlant:
             u, ds = self.law.rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
         self.command = u
-        self._v_meas = v
+
+    def _update_wind(self) -> None:
+        t = self.steps * self.dt
+        wind = self.wind.copy()
+        for start, end, vel in self.gusts:
+            if start <= t < end:
+                wind += vel
+        if not np.array_equal(wind, self._wind_now):
+            self.world.set_wind(wind)
+            self._wind_now = wind
 
     def _tracking_tick(self) -> None:
-        t = self.steps * self.dt
+        from testbed.fast_tracking import tick
+
         if self.gusts:
-            wind = self.wind.copy()
-            for start, end, vel in self.gusts:
-                if start <= t < end:
-                    wind += vel
-            if not np.array_equal(wind, self._wind_now):
-                self.world.set_wind(wind)
-                self._wind_now = wind
+            self._update_wind()
+        m = self.m
         ctrl_by_kind: dict[str, np.ndarray] = {}
-        for group, rows, tracker in zip(self.groups, self._rows, self.trackers, strict=True):
+        slow: list[np.ndarray] = []
+        for group, rows, tracker, fast in zip(self.groups, self._rows, self.trackers, self._fast, strict=True):
+            agents = group.agents
+            if fast is not None:
+                ft, kind_agents = fast
+                tick(ft, self.world.data, kind_agents, self.command, self.accel_desired, self.a_meas, self.quat,
+                     self.saturated, self._sq_err, self._max_err, self._sat_count)
+                continue
+            slow.append(agents)
             kind = KIND[group.spec.vehicle]
-            st = self._states[kind]
+            st = self.world.read_state(kind)
             sub = _subset(st, rows) if len(rows) != st.position.shape[0] else st
-            cmd = self.command[group.agents]
+            self.a_meas[agents] = sub.acceleration[:, :m]
+            if hasattr(sub, "quat"):
+                self.quat[agents] = sub.quat
+            else:
+                half = 0.5 * sub.yaw
+                zero = np.zeros_like(half)
+                self.quat[agents] = np.stack([np.cos(half), zero, zero, np.sin(half)], axis=1)
+            cmd = self.command[agents]
             if self.law.order == 1:
                 a_des = tracker.desired_accel(cmd, sub)
                 out = tracker.tracker.command(a_des, sub)
             else:
                 a_des = cmd
                 out = tracker.command(a_des, sub)
-            self.accel_desired[group.agents] = a_des[:, : self.m]
-            self.saturated[group.agents] = out.saturated
+            self.accel_desired[agents] = a_des[:, :m]
+            self.saturated[agents] = out.saturated
             if kind not in ctrl_by_kind:
-                ctrl_by_kind[kind] = np.zeros((st.position.shape[0], out.ctrl.shape[1]))
+                ctrl_by_kind[kind] = self.world.data.ctrl[self.world.index[kind].ctrl].copy()
             ctrl_by_kind[kind][rows] = out.ctrl
         for kind, ctrl in ctrl_by_kind.items():
             self.world.write_ctrl(kind, ctrl)
-        err = np.linalg.norm(self.a_meas - self.accel_desired, axis=1)
-        self._sq_err += err * err
-        np.maximum(self._max_err, err, out=self._max_err)
-        self._sat_count += self.saturated
+        if slow:  # the compiled ticks accumulate their own agents' statistics
+            idx = np.concatenate(slow)
+            err = np.linalg.norm(self.a_meas[idx] - self.accel_desired[idx], axis=1)
+            self._sq_err[idx] += err * err
+            self._max_err[idx] = np.maximum(self._max_err[idx], err)
+            self._sat_count[idx] += self.saturated[idx]
         self._ticks += 1
 
     def advance_to(self, step: int) -> None:
@@ -354,10 +385,11 @@ class VehiclePlant:
             self.world.step(nxt - self.steps)
             self.steps = nxt
             if self.steps % k_t == 0:
-                self._read()
                 if self.steps % k_g == 0:
+                    self._read_kinematics()
                     self._guidance_tick()
                 self._tracking_tick()
+        self._read_kinematics()
         self.twin.advance_to(step)
         gap = float(np.linalg.norm(self.p_true - self.twin.p, axis=1).max(initial=0.0))
         self.max_gap = max(self.max_gap, gap)

@@ -1,0 +1,24 @@
+# Malformed: five mismatches for six edges.
+# expect: formation.mismatch | needs one value per edge (6), got 5 | columns of formation.incidence
+# line: 8
+name: bad
+dimension: 3
+formation:
+  shape: {tetrahedron: {side: 25}}
+  mismatch: [1, 2, 3, 4, 5]
+  incidence:
+    - [-1,  0, -1,  1,  0,  0]
+    - [ 1,  1,  0,  0,  0,  1]
+    - [ 0, -1,  1,  0,  1,  0]
+    - [ 0,  0,  0, -1, -1, -1]
+guidance:
+  law: motion
+  motion:
+    mu:       [0.40, -0.10, -0.10, -0.45, -0.45, -0.45]
+    mu_tilde: [0.10, -0.40, -0.40, -0.15, -0.15, -0.15]
+initial:
+  positions: {uniform: {low: 0, high: 50}}
+  velocities: {random: {max_speed: 2.0}}
+sim: {duration: 0.1, dt: 0.001}
+expect:
+  - {metric: final.speeds[0], near: 11.110, tol: 0.005}

@@ -1,0 +1,24 @@
+# Malformed: one row too many.
+# expect: formation.incidence | 5 rows but the shape has 4 agents
+# line: 8
+name: bad
+dimension: 3
+formation:
+  shape: {tetrahedron: {side: 25}}
+  incidence:
+    - [-1,  0, -1,  1,  0,  0]
+    - [ 1,  1,  0,  0,  0,  1]
+    - [ 0, -1,  1,  0,  1,  0]
+    - [ 0,  0,  0, -1, -1, -1]
+    - [ 0,  0,  0,  0,  0,  0]
+guidance:
+  law: motion
+  motion:
+    mu:       [0.40, -0.10, -0.10, -0.45, -0.45, -0.45]
+    mu_tilde: [0.10, -0.40, -0.40, -0.15, -0.15, -0.15]
+initial:
+  positions: {uniform: {low: 0, high: 50}}
+  velocities: {random: {max_speed: 2.0}}
+sim: {duration: 0.1, dt: 0.001}
+expect:
+  - {metric: final.speeds[0], near: 11.110, tol: 0.005}

@@ -1,0 +1,23 @@
+# Malformed: the speed of agent 10 of 4.
+# expect: expect[0].metric | final.speeds[9] is out of range | 4 entries (one per agent) | [0] to [3]
+# line: 23
+name: bad
+dimension: 3
+formation:
+  shape: {tetrahedron: {side: 25}}
+  incidence:
+    - [-1,  0, -1,  1,  0,  0]
+    - [ 1,  1,  0,  0,  0,  1]
+    - [ 0, -1,  1,  0,  1,  0]
+    - [ 0,  0,  0, -1, -1, -1]
+guidance:
+  law: motion
+  motion:
+    mu:       [0.40, -0.10, -0.10, -0.45, -0.45, -0.45]
+    mu_tilde: [0.10, -0.40, -0.40, -0.15, -0.15, -0.15]
+initial:
+  positions: {uniform: {low: 0, high: 50}}
+  velocities: {random: {max_speed: 2.0}}
+sim: {duration: 0.1, dt: 0.001}
+expect:
+  - {metric: final.speeds[9], near: 11.110, tol: 0.005}

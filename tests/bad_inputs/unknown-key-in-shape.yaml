@@ -1,0 +1,23 @@
+# Malformed: a shape kind with a typo.
+# expect: formation.shape.tetrahedorn | did you mean 'tetrahedron'?
+# line: 7
+name: bad
+dimension: 3
+formation:
+  shape: {tetrahedorn: {side: 25}}
+  incidence:
+    - [-1,  0, -1,  1,  0,  0]
+    - [ 1,  1,  0,  0,  0,  1]
+    - [ 0, -1,  1,  0,  1,  0]
+    - [ 0,  0,  0, -1, -1, -1]
+guidance:
+  law: motion
+  motion:
+    mu:       [0.40, -0.10, -0.10, -0.45, -0.45, -0.45]
+    mu_tilde: [0.10, -0.40, -0.40, -0.15, -0.15, -0.15]
+initial:
+  positions: {uniform: {low: 0, high: 50}}
+  velocities: {random: {max_speed: 2.0}}
+sim: {duration: 0.1, dt: 0.001}
+expect:
+  - {metric: final.speeds[0], near: 11.110, tol: 0.005}

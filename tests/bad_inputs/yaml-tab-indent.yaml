@@ -1,0 +1,11 @@
+# Malformed: a tab used for indentation.
+# expect: invalid YAML | spaces, not tabs
+# line: 10
+name: bad
+dimension: 2
+formation:
+  shape: {triangle: {side: 1.0}}
+guidance: {law: gradient}
+initial:
+	positions: {around_shape: {sigma: 0.1}}
+sim: {duration: 0.1, dt: 0.01}
