@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
 
 from guidance.graph import FloatArray, Graph, relative_positions
 
@@ -54,14 +56,52 @@ class RigidityReport:
         return self.infinitesimally_rigid and self.num_edges == self.required_rank
 
 
+# Above this many coordinates the rank comes from a sparse eigen-solver instead of a dense SVD
+# (a dense SVD of a 3000-coordinate rigidity matrix takes tens of seconds; the sparse path < 1 s).
+_DENSE_RANK_LIMIT = 600
+
+
 def check_rigidity(p: FloatArray, graph: Graph, *, rtol: float = 1e-9) -> RigidityReport:
     """Rank of R(z) at positions p (n, m); the tolerance is relative to the largest singular value."""
     n, m = p.shape
     if graph.num_edges == 0:
         return RigidityReport(0, full_rank(n, m), 0, n <= 1)
-    s = np.linalg.svd(rigidity_matrix(p, graph), compute_uv=False)
-    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
+    if n * m > _DENSE_RANK_LIMIT:
+        rank = _sparse_rank(p, graph, rtol)
+    else:
+        s = np.linalg.svd(rigidity_matrix(p, graph), compute_uv=False)
+        rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
     return RigidityReport(rank, full_rank(n, m), graph.num_edges, graph.is_connected())
+
+
+def sparse_rigidity_matrix(p: FloatArray, graph: Graph) -> scipy.sparse.csr_array:
+    """R(z) as a sparse (E, n·m) matrix: 2m non-zeros per row."""
+    n, m = p.shape
+    E = graph.num_edges
+    z = relative_positions(p, graph)
+    rows = np.repeat(np.arange(E), 2 * m)
+    cols = np.concatenate([graph.tails[:, None] * m + np.arange(m), graph.heads[:, None] * m + np.arange(m)], axis=1)
+    vals = np.concatenate([z, -z], axis=1)
+    return scipy.sparse.csr_array((vals.ravel(), (rows, cols.ravel())), shape=(E, n * m))
+
+
+def _sparse_rank(p: FloatArray, graph: Graph, rtol: float) -> int:
+    """n·m minus the dimension of ker R, counted from the smallest eigenvalues of RᵀR.
+
+    Shift-invert around a slightly negative shift (RᵀR is singular: its kernel holds at least the
+    rigid motions). Eigenvalues of RᵀR are squared singular values, hence the squared tolerance,
+    floored at what the eigen-solver resolves.
+    """
+    n, m = p.shape
+    R = sparse_rigidity_matrix(p, graph)
+    A = (R.T @ R).tocsc()
+    lam_max = float(abs(A).sum(axis=1).max())  # Gershgorin: an upper bound of the largest eigenvalue
+    dof = trivial_motions(n, m)
+    k = min(dof + 8, n * m - 2)
+    vals = scipy.sparse.linalg.eigsh(A, k=k, sigma=-1e-8 * lam_max, which="LM", return_eigenvectors=False)
+    tol = max(rtol**2, 1e-13) * lam_max
+    null = int(np.sum(vals < tol))
+    return int(n * m) - null
 
 
 def is_infinitesimally_rigid(p: FloatArray, graph: Graph) -> bool:
@@ -87,21 +127,34 @@ def henneberg_2d(
     edges: list[tuple[int, int]] = [(0, 1)]
     while len(pts) < n:
         new = len(pts)
-        a, b = edges[int(rng.integers(len(edges)))]
-        pa, pb = pts[a], pts[b]
-        mid, d = (pa + pb) / 2, pb - pa
-        normal = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12)
-        others = [c for c in range(new) if c not in (a, b)]
-        if others and rng.random() < split_probability:
-            c = others[int(rng.integers(len(others)))]
-            sign = 1.0 if np.dot(pts[c] - mid, normal) >= 0 else -1.0
-            pos = mid + sign * normal * side * rng.uniform(0.3, 0.6) + rng.normal(0, 0.05 * side, 2)
-            edges.remove((a, b))
-            edges += [(a, new), (b, new), (c, new)]
-        else:
-            sign = rng.choice((-1.0, 1.0))
-            pos = mid + sign * normal * side * rng.uniform(0.7, 1.0) + rng.normal(0, 0.05 * side, 2)
-            edges += [(a, new), (b, new)]
+        placed = np.array(pts)
+        # several candidate moves; keep the one farthest from every agent (well-conditioned)
+        best: tuple[float, list[tuple[int, int]], list[tuple[int, int]], FloatArray] | None = None
+        for _ in range(12):
+            a, b = edges[int(rng.integers(len(edges)))]
+            pa, pb = pts[a], pts[b]
+            mid, d = (pa + pb) / 2, pb - pa
+            normal = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12)
+            others = [c for c in range(new) if c not in (a, b)]
+            if others and rng.random() < split_probability:
+                c = others[int(rng.integers(len(others)))]
+                sign = 1.0 if np.dot(pts[c] - mid, normal) >= 0 else -1.0
+                pos = mid + sign * normal * side * rng.uniform(0.3, 0.6) + rng.normal(0, 0.05 * side, 2)
+                remove, add = [(a, b)], [(a, new), (b, new), (c, new)]
+            else:
+                sign = rng.choice((-1.0, 1.0))
+                pos = mid + sign * normal * side * rng.uniform(0.8, 1.0) + rng.normal(0, 0.03 * side, 2)
+                remove, add = [], [(a, new), (b, new)]
+            clearance = float(np.min(np.linalg.norm(placed - pos, axis=1)))
+            if best is None or clearance > best[0]:
+                best = (clearance, remove, add, pos)
+            if clearance >= 0.6 * side:
+                break
+        assert best is not None
+        _, remove, add, pos = best
+        for e in remove:
+            edges.remove(e)
+        edges += add
         pts.append(pos)
     p = np.array(pts)
     graph = Graph.from_edges(edges, n)
@@ -124,17 +177,32 @@ def tetrahedral_insertion(n: int, rng: np.random.Generator, *, side: float = 1.0
     # boundary faces with the agent opposite each (to know which side is outside)
     faces: list[tuple[int, int, int, int]] = [(0, 1, 2, 3), (0, 1, 3, 2), (1, 2, 3, 0), (0, 2, 3, 1)]
     height = side * np.sqrt(2.0 / 3.0)
+    placed = np.empty((n, 3))
+    placed[:4] = base
     while len(pts) < n:
         new = len(pts)
-        fi = int(rng.integers(len(faces)))
-        a, b, c, opposite = faces.pop(fi)
-        centre = (pts[a] + pts[b] + pts[c]) / 3
-        normal = np.cross(pts[b] - pts[a], pts[c] - pts[a])
-        normal /= np.linalg.norm(normal)
-        if np.dot(pts[opposite] - centre, normal) > 0:
-            normal = -normal
-        pos = centre + normal * height * rng.uniform(0.6, 1.0) + rng.normal(0, 0.05 * side, 3)
+        # Capping a face in a concave part of the solid can land near an earlier agent: try a few
+        # faces and keep the placement farthest from everyone (well-conditioned frameworks).
+        best: tuple[float, int, FloatArray] | None = None
+        for _ in range(12):
+            fi = int(rng.integers(len(faces)))
+            a, b, c, opposite = faces[fi]
+            centre = (pts[a] + pts[b] + pts[c]) / 3
+            normal = np.cross(pts[b] - pts[a], pts[c] - pts[a])
+            normal /= np.linalg.norm(normal)
+            if np.dot(pts[opposite] - centre, normal) > 0:
+                normal = -normal
+            pos = centre + normal * height * rng.uniform(0.8, 1.0) + rng.normal(0, 0.03 * side, 3)
+            clearance = float(np.min(np.linalg.norm(placed[:new] - pos, axis=1)))
+            if best is None or clearance > best[0]:
+                best = (clearance, fi, pos)
+            if clearance >= 0.7 * side:
+                break
+        assert best is not None
+        _, fi, pos = best
+        a, b, c, _ = faces.pop(fi)
         pts.append(pos)
+        placed[new] = pos
         edges += [(a, new), (b, new), (c, new)]
         faces += [(a, b, new, c), (b, c, new, a), (a, c, new, b)]
     p = np.array(pts)

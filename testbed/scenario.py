@@ -763,8 +763,11 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
         msg = f"expected {_mapping_form(base)} (got {_show(it.input)})"
         if isinstance(it.input, str) and it.input in base.model_fields:
             inner = _strip(base.model_fields[it.input].annotation)[0]
-            msg += f"; did you mean {{{it.input}: {_model_form(inner) if _is_model(inner) else '...'}}}?"
+            form = _model_form(inner, wrapper=False) if _is_model(inner) else "..."
+            msg += f"; did you mean {{{it.input}: {form}}}?"
         return msg
+    if kind == "list_type" and desc and desc.startswith("a list"):
+        return f"expected {desc} (got {_show(it.input)})"
     msg = str(err["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         if msg.startswith(prefix):
@@ -783,6 +786,14 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
         if close:
             msg += f"; did you mean '{close[0]}'?"
     return msg
+
+
+def _suggestion(it: _Located) -> str | None:
+    """The valid key an unknown key is a near miss of."""
+    if not it.loc or it.parent is None:
+        return None
+    close = difflib.get_close_matches(str(it.loc[-1]), list(it.parent.model_fields), n=1, cutoff=0.6)
+    return close[0] if close else None
 
 
 def _field_description(model: type[BaseModel], loc: tuple[str | int, ...]) -> str | None:
@@ -804,6 +815,11 @@ def validation_errors(exc: ValidationError, file: str, lines: Mapping[tuple[str 
     errors: list[InputError] = []
     seen: set[tuple[tuple[str | int, ...], str]] = set()
     items = _collapse_unions([_Located(err, model) for err in exc.errors(include_url=False)])
+    # "dimension: required field is missing" says nothing that "dimenson: unknown key; did you mean
+    # 'dimension'?" does not: drop it.
+    suggested = {(it.loc[:-1], _suggestion(it)) for it in items if it.kind == "extra_forbidden" and it.msg is None}
+    items = [it for it in items
+             if not (it.kind == "missing" and it.msg is None and it.loc and (it.loc[:-1], it.loc[-1]) in suggested)]
     for it in items:
         loc = it.loc
         msg = _message(it, model)
@@ -896,7 +912,16 @@ def read_yaml(path: Path) -> tuple[Any, dict[tuple[str | int, ...], int]]:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise InputError(_yaml_problem(exc), file=file, line=_yaml_line(exc)) from exc
+        # ``{metrc: final.speeds[0], ...}``: a misspelt key leaves its path unquoted, and "[" breaks the
+        # flow mapping. Retry with such values quoted, so that the schema can say "did you mean 'metric'".
+        retry = _FLOW_INDEXED_VALUE.sub(lambda m: f"{m.group(1)}'{m.group(2)}'", text)
+        try:
+            data = yaml.safe_load(retry) if retry != text else None
+        except yaml.YAMLError:
+            data = None
+        if data is None:
+            raise InputError(_yaml_problem(exc), file=file, line=_yaml_line(exc)) from exc
+        text = retry
     if data is None:
         raise InputError("the file is empty (or only comments); expected a mapping of scenario fields "
                          "(name, dimension, formation, guidance, initial, sim, ...)", file=file)
@@ -906,6 +931,9 @@ def read_yaml(path: Path) -> tuple[Any, dict[tuple[str | int, ...], int]]:
         raise InputError(f"duplicate key '{key}' (first on line {first}); YAML would silently keep only the last",
                          file=file, field=format_loc(path), line=line)
     return data, _line_map(text)
+
+
+_FLOW_INDEXED_VALUE = re.compile(r"([{,]\s*[A-Za-z_][\w\-]*:\s*)([A-Za-z_][\w.\-]*\[[^\]\n]*\][\w.\[\]\-]*)(?=\s*[,}])")
 
 
 def _yaml_line(exc: yaml.YAMLError) -> int | None:
@@ -925,6 +953,8 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
         text += f" ({context}{opened})"
     if "\\t" in problem or "\t" in problem:
         text += "; YAML indents with spaces, not tabs"
+    elif "expected <block end>" in problem or problem.startswith("mapping values are not allowed"):
+        text += "; check the indentation of this line (the keys of one mapping line up), or quote a value with ': '"
     if problem.startswith("could not determine a constructor"):
         text += "; scenario files hold plain data only (no tags such as !!python/...)"
     return text

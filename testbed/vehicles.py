@@ -86,7 +86,9 @@ def vehicle_groups(scn: Scenario, n: int, file: str) -> list[Group]:
                                  field=f"{field}.agents")
             agents = np.arange(n)
         else:
-            agents = np.asarray(spec.agents) - 1
+            agents = np.asarray(spec.agents, dtype=int) - 1
+            if agents.size == 0:
+                raise InputError("a group needs at least one agent", file=file, field=f"{field}.agents")
             if (agents >= n).any():
                 bad = int(agents[agents >= n][0]) + 1
                 raise InputError(f"agent {bad} does not exist (the formation has {n})", file=file, field=f"{field}.agents")
@@ -163,16 +165,20 @@ def _params_and_tracker(group: Group, scn: Scenario, file: str) -> tuple[Any, An
     return params, tracker
 
 
-def acceleration_limits(vehicle: str, params: Any) -> tuple[float, float]:
-    """(horizontal, vertical up) acceleration a vehicle can sustain, m/s² (vessels: both surge)."""
+def acceleration_limits(vehicle: str, params: Any, gains: Any = None) -> tuple[float, float]:
+    """(horizontal, vertical up) acceleration a vehicle can sustain, m/s² (vessels: both surge).
+
+    Quadrotors: within the tilt and collective limits of the tracker's ``gains`` (default gains if None)."""
     if vehicle == "point-mass":
         g = params.gravity
         return g * math.tan(params.max_tilt), params.max_thrust / params.mass - g
     if vehicle == "quadrotor":
         import tracking as tr
 
+        gains = gains if gains is not None else tr.GeometricGains()
         g = params.gravity
-        return g * math.tan(tr.GeometricGains().max_tilt), 4 * params.max_rotor_thrust / params.mass - g
+        return (g * math.tan(gains.max_tilt),
+                gains.max_collective_fraction * 4 * params.max_rotor_thrust / params.mass - g)
     a = params.max_force[0] / params.mass
     return a, a
 
@@ -192,8 +198,10 @@ def check_vehicles(built: Built) -> list[str]:
     if built.law.order == 1:
         u0 = scn.tracking.velocity_gain * (u0 - built.v0)
     for group in groups:
-        params, _ = _params_and_tracker(group, scn, file)
-        horiz, up = acceleration_limits(group.spec.vehicle, params)
+        params, tracker = _params_and_tracker(group, scn, file)
+        while hasattr(tracker, "tracker"):  # VelocityLoop / AltitudeHold wrap the vehicle's tracker
+            tracker = tracker.tracker
+        horiz, up = acceleration_limits(group.spec.vehicle, params, getattr(tracker, "gains", None))
         a = u0[group.agents]
         h = np.linalg.norm(a[:, :2], axis=1)
         worst = int(np.argmax(h))
