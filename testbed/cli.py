@@ -120,6 +120,9 @@ def print_summary(summary: dict[str, Any], out_dir: str, console: Console) -> No
     if "tracking" in summary:
         tr = summary["tracking"]
         table.add_row("gap to ideal twin", _fmt(tr.get("max_gap_to_ideal")) + " m")
+    warned = {k: v for k, v in (summary.get("mujoco_warnings") or {}).items() if v}
+    if warned:
+        table.add_row("[yellow]MuJoCo warnings[/]", ", ".join(f"{k} x{v}" for k, v in warned.items()))
     if "failure" in summary:
         f = summary["failure"]
         table.add_row("[red]stopped[/]", f"t = {_fmt(f['time'])} s: {f['reason']}")
