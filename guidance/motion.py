@@ -107,24 +107,22 @@ def distributed_acceleration_matrix(
     shape, which gives the same steady motion. Returns (A_s, exact).
     """
     n = A_a.shape[0]
-    incident = graph.B != 0  # (n, E)
-    cycles = scipy.linalg.null_space(graph.B)  # (E, c)
+    B = graph.B
+    incident = B != 0  # (n, E)
     A_s = np.zeros_like(A_a)
     exact = True
-    if cycles.shape[1] > 0:
-        for i in range(n):  # setup only, once per run
-            off = ~incident[i]
-            # find y with (A_a[i] + C y)[off] = 0
-            y, *_ = np.linalg.lstsq(cycles[off], -A_a[i, off], rcond=None)
-            row = A_a[i] + cycles @ y
-            if np.abs(row[off]).max(initial=0.0) > tol * max(1.0, np.abs(A_a[i]).max()):
-                exact = False
-                break
-            row[off] = 0.0
-            A_s[i] = row
-    else:
-        exact = bool(np.all(np.abs(A_a[~incident]) <= tol))
-        A_s = np.where(incident, A_a, 0.0)
+    for i in range(n):  # setup only, once per run
+        # (A_s[i] - A_a[i]) in ker(B) with A_s[i] on the agent's own edges k: B[:, k] c = B A_a[i]ᵀ,
+        # n equations in deg(i) unknowns (a star's incidence columns are independent: c is unique).
+        # Equivalent to cancelling A_a[i]'s other entries with cycle-space vectors, and O(n deg)
+        # per agent instead of a least-squares problem the size of the cycle space.
+        ks = np.flatnonzero(incident[i])
+        rhs = B @ A_a[i]
+        coef, *_ = np.linalg.lstsq(B[:, ks], rhs, rcond=None)
+        if np.abs(B[:, ks] @ coef - rhs).max(initial=0.0) > tol * max(1.0, np.abs(A_a[i]).max()):
+            exact = False
+            break
+        A_s[i, ks] = coef
     if exact:
         return A_s, True
     z_star = relative_positions(shape_points, graph)

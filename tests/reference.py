@@ -44,7 +44,7 @@ def split_incidence(B: Array) -> tuple[Array, Array]:
 
 def bar(A: Array, m: int) -> Array:
     """Ā = A ⊗ I_m."""
-    return np.kron(A, np.eye(m))
+    return np.asarray(np.kron(A, np.eye(m)), dtype=np.float64)
 
 
 def stacked(x: Array) -> Array:
@@ -150,23 +150,30 @@ def acceleration_matrix(B: Array, A_v: Array) -> Array:
 
 
 def distributed_acceleration_matrix(B: Array, A_a: Array, z_star: Array) -> tuple[Array, bool]:
-    """An A_s supported on each agent's own edges replacing A_a (NOTES.md §4), written differently.
+    """An A_s supported on each agent's own edges replacing A_a (NOTES.md §4), in closed form.
 
-    Exact: row i must satisfy (A_s[i] - A_a[i]) Bᵀ = 0, i.e. B[:, own] A_s[i, own] = B A_a[i]ᵀ;
-    the columns of B[:, own] (a star) are independent, so the row is unique when it exists. If it
-    exists for every agent, that is A_s; otherwise each row is the least-norm solution of
-    Σ_{k own} a_ik z*_k = (A_a z*)_i (z_star (E, m)).
+    Exact means A_s Bᵀ = A_a Bᵀ =: M. Row i of A_s Bᵀ is Σ_{k = (i, j)} c_k (b_ik e_i + b_jk e_j)ᵀ,
+    so M[i, l] must vanish for every agent l not adjacent to i, and then c_k = M[i, j] / b_jk (the
+    diagonal M[i, i] = -Σ_j M[i, j] holds by itself since M 1 = A_a Bᵀ 1 = 0). If that fails for
+    some agent, each row is instead the least-norm solution of Σ_{k own} a_ik z*_k = (A_a z*)_i
+    (z_star (E, m)).
     """
     n, E = B.shape
+    M = A_a @ B.T
     A_s = np.zeros((n, E))
+    exact = True
     for i in range(n):
-        own = [k for k in range(E) if B[i, k] != 0]
-        rhs = B @ A_a[i]
-        row, *_ = np.linalg.lstsq(B[:, own], rhs, rcond=None)
-        if np.linalg.norm(B[:, own] @ row - rhs) > 1e-9 * max(1.0, np.abs(A_a[i]).max()):
-            break
-        A_s[i, own] = row
-    else:
+        neighbours = {}
+        for k in range(E):
+            if B[i, k] != 0:
+                j = next(a for a in range(n) if a != i and B[a, k] != 0)
+                neighbours[j] = k
+        for l in range(n):
+            if l != i and l not in neighbours and abs(M[i, l]) > 1e-9 * max(1.0, np.abs(A_a[i]).max()):
+                exact = False
+        for j, k in neighbours.items():
+            A_s[i, k] = M[i, j] / B[j, k]
+    if exact:
         return A_s, True
     target = A_a @ z_star
     A_s = np.zeros((n, E))
@@ -176,9 +183,7 @@ def distributed_acceleration_matrix(B: Array, A_a: Array, z_star: Array) -> tupl
     return A_s, False
 
 
-def motion_u(
-    B: Array, p: Array, v: Array, d2: Array, mismatch: Array, A: Array, c1: float, c2: float
-) -> Array:
+def motion_u(B: Array, p: Array, v: Array, d2: Array, mismatch: Array, A: Array, c1: float, c2: float) -> Array:
     """eq. (uA) plus mismatches: u = -c1 v - c2 B̄ D_z e - c2 S̄1 D_z mu + Ā z."""
     Bb, S1b, Dz, e, m = shape_terms(B, p, d2)
     z = z_of(B, p)
@@ -278,3 +283,49 @@ def closed_loop(law: object, n: int, m: int) -> Callable[[Array], Array]:
         return np.concatenate([out.ravel(), ds])
 
     return f1
+
+
+# --- range bias: every agent sees every distance longer by its own b_i ----------------------------
+
+
+def biased_measurements(
+    edges: Sequence[tuple[int, int]], p: Array, d2: Array, mu: Array, bias: Array
+) -> list[tuple[Array, Array, float, float]]:
+    """Per edge k: (z_k as the tail sees it, as the head sees it, the tail's own error, the head's).
+
+    Each end measures the true direction with length ||z_k|| + b_end; the tail prescribes d_k² - mu_k
+    and the head d_k² (eq. mu).
+    """
+    out = []
+    for k, (t, h) in enumerate(edges):
+        z = p[t] - p[h]
+        r = float(np.linalg.norm(z))
+        zt, zh = z * (r + bias[t]) / r, z * (r + bias[h]) / r
+        out.append((zt, zh, (r + bias[t]) ** 2 - (d2[k] - mu[k]), (r + bias[h]) ** 2 - d2[k]))
+    return out
+
+
+def biased_u(
+    edges: Sequence[tuple[int, int]],
+    p: Array,
+    v: Array,
+    d2: Array,
+    mu: Array,
+    bias: Array,
+    c1: float,
+    c2: float,
+    A: Array | None = None,
+    mu_hat: Array | None = None,
+) -> Array:
+    """u_i = -c1 v_i - c2 Σ_k b_ik ẑ_k⁽ⁱ⁾ e_k⁽ⁱ⁾ + Σ_k a_ik ẑ_k⁽ⁱ⁾ with each agent's own measurements
+    (the tail's error less mu_hat_k when it estimates), edge by edge."""
+    u = -c1 * np.array(v, dtype=np.float64)
+    for k, (zt, zh, et, eh) in enumerate(biased_measurements(edges, p, d2, mu, bias)):
+        t, h = edges[k]
+        et = et - (mu_hat[k] if mu_hat is not None else 0.0)
+        u[t] -= c2 * zt * et
+        u[h] += c2 * zh * eh
+        if A is not None:
+            u[t] += A[t, k] * zt
+            u[h] += A[h, k] * zh
+    return u

@@ -113,7 +113,12 @@ def test_estimator_error_bound_holds_along_trajectories(m: int, c1: float, c2: f
     bound = estimator_error_bound(mu, mu_hat0, v0, e0, c2=c2)
     xs = ref.rk4(ref.closed_loop(law, g.n, m), np.concatenate([p0.ravel(), v0.ravel(), mu_hat0]), 1e-3, 3000)
     n = g.n
-    norms = np.array([np.linalg.norm(squared_errors(relative_positions(x[: n * m].reshape(n, m), g), law.formation.d2_head)) for x in xs])
+    norms = np.array(
+        [
+            np.linalg.norm(squared_errors(relative_positions(x[: n * m].reshape(n, m), g), law.formation.d2_head))
+            for x in xs
+        ]
+    )
     assert norms.max() <= bound
     assert norms.max() > 0.3 * bound  # and it is not vacuous here
 
@@ -178,7 +183,9 @@ def test_assumption1_two_agents_closed_form(d: float, c1: float, c2: float, angl
     assert np.sum(np.isclose(lam, -c1, atol=1e-7)) >= 3
 
 
-@pytest.mark.parametrize("name", ["hexagon", "hexagon-reversed", "tetrahedron", "triangle-acyclic", "triangle-cyclic", "random"])
+@pytest.mark.parametrize(
+    "name", ["hexagon", "hexagon-reversed", "tetrahedron", "triangle-acyclic", "triangle-cyclic", "random"]
+)
 def test_assumption1_matrix_is_the_papers(name: str) -> None:
     rng = np.random.default_rng(0)
     if name.startswith("hexagon"):

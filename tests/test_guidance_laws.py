@@ -99,7 +99,9 @@ def setup(variant: str, shape: Array, graph: Graph, rng: np.random.Generator) ->
     return Setup(law, variant, shape, graph, mu, c1, c2, kappa, params, p, v, s)
 
 
-def reference_rates(S: Setup, p: Array | None = None, v: Array | None = None, s: Array | None = None) -> tuple[Array, Array]:
+def reference_rates(
+    S: Setup, p: Array | None = None, v: Array | None = None, s: Array | None = None
+) -> tuple[Array, Array]:
     p = S.p if p is None else p
     v = S.v if v is None else v
     s = S.s if s is None else s
@@ -321,7 +323,9 @@ def test_relabelling_agents_and_edges(variant: str, m: int, seed: int) -> None:
     out2, ds2 = law2.rates(S.p[inv], S.v[inv], S.s[sigma] if S.s.size else S.s)
     scale = max(1.0, float(np.abs(out).max()))
     np.testing.assert_allclose(out2, out[inv], rtol=0, atol=1e-9 * scale)
-    np.testing.assert_allclose(ds2, ds[sigma] if ds.size else ds, rtol=0, atol=1e-9 * max(1.0, float(np.abs(ds).max(initial=0))))
+    np.testing.assert_allclose(
+        ds2, ds[sigma] if ds.size else ds, rtol=0, atol=1e-9 * max(1.0, float(np.abs(ds).max(initial=0)))
+    )
     V, V2 = S.law.lyapunov(S.p, S.v, S.s), law2.lyapunov(S.p[inv], S.v[inv], S.s[sigma] if S.s.size else S.s)
     assert (np.isnan(V) and np.isnan(V2)) or V2 == pytest.approx(V, rel=1e-8)
 
@@ -345,6 +349,18 @@ def test_reversing_an_edge_moves_the_estimator() -> None:
 DT = 1e-3
 
 
+def _small_framework(m: int) -> tuple[Array, Graph]:
+    """Fixed, unit-sized minimally rigid frameworks (a pentagon, a triangular bipyramid), so the
+    finite-difference tolerances do not depend on the random constructions."""
+    if m == 2:
+        s = shapes.regular_polygon(5, 1.0)
+        return s.points, s.graph
+    base = shapes.regular_polygon(3, 1.0).points
+    pts = np.vstack([np.hstack([base, np.zeros((3, 1))]), [[0.05, 0.0, 0.8], [0.0, 0.05, -0.9]]])
+    edges = [(0, 1), (1, 2), (2, 0), (0, 3), (3, 1), (2, 3), (4, 0), (1, 4), (4, 2)]
+    return pts, Graph.from_edges(edges, 5)
+
+
 def _trajectory(law: Any, p0: Array, v0: Array, s0: Array, steps: int) -> tuple[Array, Array, Array]:
     n, m = p0.shape
     x0 = np.concatenate([p0.ravel(), v0.ravel(), s0]) if law.order == 2 else np.concatenate([p0.ravel(), s0])
@@ -359,7 +375,8 @@ def _check_rate(V: Array, rate: Array) -> None:
     """Finite differences of V match rate to ~1e-6 of its scale; V never increases.
 
     Fourth-order central differences (error dt⁴/30 |V⁽⁵⁾|): the 2-point one's dt²/6 |V⁽³⁾| is
-    ~1e-4 of the rate for these formations and would only measure itself.
+    1e-6 to 6e-5 of the rate here (measured) and would only measure itself; this one
+    leaves ~1e-11 to 1e-8.
     """
     dV = (-V[4:] + 8 * V[3:-1] - 8 * V[1:-3] + V[:-4]) / (12 * DT)
     scale = float(np.abs(rate).max())
@@ -377,11 +394,11 @@ def _check_rate(V: Array, rate: Array) -> None:
 def test_theorem_est_lyapunov_rate(m: int, seed: int) -> None:
     """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||² has dV/dt = -c1 ||v||² (eq. Vdest)."""
     rng = np.random.default_rng(seed)
-    shape, graph = framework(m, 5, rng, side=1.5)
-    c1, c2 = (float(x) for x in rng.uniform(0.5, 2.0, 2))
-    mu = rng.normal(0, 0.3, graph.num_edges)
+    shape, graph = _small_framework(m)
+    c1, c2 = (float(x) for x in rng.uniform(0.5, 1.5, 2))
+    mu = rng.normal(0, 0.2, graph.num_edges)
     law = VelocityEstimatorLaw(Formation(graph, shape, mu), c1=c1, c2=c2)
-    p0 = shape + rng.normal(0, 0.2, shape.shape)
+    p0 = shape + rng.normal(0, 0.15, shape.shape)
     P, Vel, Sx = _trajectory(law, p0, rng.normal(0, 0.3, shape.shape), rng.normal(0, 0.3, graph.num_edges), 2000)
     V = np.array([law.lyapunov(p, v, s) for p, v, s in zip(P, Vel, Sx, strict=True)])
     # the value itself is the paper's V
@@ -398,10 +415,12 @@ def test_theorem_est_lyapunov_rate(m: int, seed: int) -> None:
 def test_gradient_energy_rate(m: int) -> None:
     """φ = ½||v||² + c2/4||e||² with mismatch 0: dφ/dt = -c1 ||v||² ≤ 0."""
     rng = np.random.default_rng(10 + m)
-    shape, graph = framework(m, 6, rng, side=1.5)
-    c1, c2 = 0.7, 1.6
+    shape, graph = _small_framework(m)
+    c1, c2 = 0.7, 1.3
     law = GradientLaw(Formation(graph, shape, np.zeros(graph.num_edges)), c1=c1, c2=c2)
-    P, Vel, _ = _trajectory(law, shape + rng.normal(0, 0.3, shape.shape), rng.normal(0, 0.5, shape.shape), np.zeros(0), 2000)
+    P, Vel, _ = _trajectory(
+        law, shape + rng.normal(0, 0.15, shape.shape), rng.normal(0, 0.3, shape.shape), np.zeros(0), 2000
+    )
     V = np.array([law.lyapunov(p, v, np.zeros(0)) for p, v in zip(P, Vel, strict=True)])
     _check_rate(V, -c1 * np.sum(Vel**2, axis=(1, 2)))
     # with a mismatch there is no Lyapunov function
@@ -412,10 +431,10 @@ def test_gradient_energy_rate(m: int) -> None:
 def test_first_order_gradient_lyapunov_rate() -> None:
     """V = c2/4 ||e||², p' = -c2 B̄ D_z e: dV/dt = -c2² ||B̄ D_z e||²."""
     rng = np.random.default_rng(21)
-    shape, graph = framework(2, 6, rng, side=1.5)
-    c2 = 1.3
+    shape, graph = _small_framework(2)
+    c2 = 0.8
     law = FirstOrderGradientLaw(Formation(graph, shape, np.zeros(graph.num_edges)), c2=c2)
-    P, _, _ = _trajectory(law, shape + rng.normal(0, 0.3, shape.shape), np.zeros(0), np.zeros(0), 1500)
+    P, _, _ = _trajectory(law, shape + rng.normal(0, 0.15, shape.shape), np.zeros(0), np.zeros(0), 1500)
     V = np.array([law.lyapunov(p, np.zeros_like(p), np.zeros(0)) for p in P])
     B = ref.incidence(graph.n, graph.edges)
     d2 = ref.squared_distances(B, shape)
@@ -484,7 +503,9 @@ def test_gain_estimator_lyapunov_decreases_near_equilibrium_with_large_gain() ->
     law = GainEstimatorLaw(Formation(hexagon.graph.reversed(), hexagon.points, mu), kappa=10.0)
     rng = np.random.default_rng(1)
     t = np.linspace(0, 20, 201)
-    x0 = np.concatenate([(hexagon.points + rng.normal(0, 0.01, (6, 2))).ravel(), rng.normal(0, 0.01, 12), mu + rng.normal(0, 0.01, 9)])
+    x0 = np.concatenate(
+        [(hexagon.points + rng.normal(0, 0.01, (6, 2))).ravel(), rng.normal(0, 0.01, 12), mu + rng.normal(0, 0.01, 9)]
+    )
     xs = ref.dop853(ref.closed_loop(law, 6, 2), x0, 20.0, t_eval=t)
     V = np.array([law.lyapunov(x[:12].reshape(6, 2), x[12:24].reshape(6, 2), x[24:]) for x in xs])
     assert V[-1] < 1e-12 * V[0]
@@ -535,7 +556,9 @@ def test_theorem_est_tetrahedron_more_seeds(seed: int) -> None:
     _theorem_est_tetrahedron(seed)
 
 
-@pytest.mark.parametrize("B", [shapes.PAPER_TRIANGLE_CYCLIC_B, shapes.PAPER_TRIANGLE_ACYCLIC_B], ids=["cyclic", "acyclic"])
+@pytest.mark.parametrize(
+    "B", [shapes.PAPER_TRIANGLE_CYCLIC_B, shapes.PAPER_TRIANGLE_ACYCLIC_B], ids=["cyclic", "acyclic"]
+)
 def test_theorem_est_triangles(B: Array) -> None:
     """Theorem est: for triangles, e* = 0 and mu_hat* = mu, whichever agents estimate."""
     g = Graph.from_incidence(B)
@@ -638,3 +661,91 @@ def test_closed_loop_helper_is_the_double_integrator() -> None:
     dx = f(x)
     np.testing.assert_array_equal(dx[:8], x[8:])
     np.testing.assert_array_equal(dx[8:], law.rates(x[:8].reshape(4, 2), x[8:].reshape(4, 2), np.zeros(0))[0].ravel())
+
+
+# --- extensions: range bias, the printed sign of eq. (Vest) ---------------------------------------
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_zero_range_bias_is_no_bias(variant: str) -> None:
+    rng = np.random.default_rng(11)
+    shape, graph = framework(3, 6, rng)
+    S = setup(variant, shape, graph, rng)
+    kwargs: dict[str, Any] = {"c1": S.c1, "c2": S.c2, "range_bias": np.zeros(graph.n)}
+    if variant == "estimator-gain":
+        kwargs["kappa"] = S.kappa
+    if variant.startswith("motion") or variant == "first-order-motion":
+        kwargs["params"] = S.params
+    if variant.startswith("motion-"):
+        kwargs["acceleration_term"] = variant.split("-")[1]
+    cls = type(S.law)
+    f = Formation(graph, shape, S.mu)
+    if variant == "motion-full":  # a bias needs A on each agent's own edges
+        with pytest.raises(ValueError, match="distributed"):
+            cls(f, **kwargs)
+        return
+    assert_rates_close(cls(f, **kwargs).rates(S.p, S.v, S.s), S.law.rates(S.p, S.v, S.s), rtol=1e-12)
+    with pytest.raises(ValueError, match="range_bias"):
+        cls(f, **{**kwargs, "range_bias": np.zeros(graph.n + 1)})
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_range_bias_equals_the_edge_by_edge_reference(m: int) -> None:
+    rng = np.random.default_rng(12 + m)
+    shape, graph = framework(m, 7, rng, side=3.0)
+    E = graph.num_edges
+    mu = rng.normal(0, 0.5, E)
+    bias = rng.normal(0, 0.2, graph.n)
+    f = Formation(graph, shape, mu)
+    p = shape + rng.normal(0, 0.3, shape.shape)
+    v = rng.normal(size=shape.shape)
+    s = rng.normal(0, 0.5, E)
+    B = graph.B
+    d2 = ref.squared_distances(B, shape)
+    edges = graph.edges
+    u, _ = GradientLaw(f, c1=0.8, c2=1.7, range_bias=bias).rates(p, v, np.zeros(0))
+    np.testing.assert_allclose(u, ref.biased_u(edges, p, v, d2, mu, bias, 0.8, 1.7), atol=1e-10)
+    u, ds = VelocityEstimatorLaw(f, range_bias=bias).rates(p, v, s)
+    np.testing.assert_allclose(u, ref.biased_u(edges, p, v, d2, mu, bias, 1.0, 1.0, mu_hat=s), atol=1e-10)
+    meas = ref.biased_measurements(edges, p, d2, mu, bias)
+    np.testing.assert_allclose(ds, [-meas[k][0] @ v[t] for k, (t, _h) in enumerate(edges)], atol=1e-10)
+    u, ds = GainEstimatorLaw(f, kappa=2.0, range_bias=bias).rates(p, v, s)
+    np.testing.assert_allclose(u, ref.biased_u(edges, p, v, d2, mu, bias, 1.0, 1.0, mu_hat=s), atol=1e-10)
+    np.testing.assert_allclose(ds, [2.0 * (meas[k][2] - s[k]) for k in range(E)], atol=1e-10)
+    prm = MotionParameters(rng.normal(0, 0.2, E), rng.normal(0, 0.2, E))
+    law = MotionLaw(f, params=prm, range_bias=bias)
+    u, _ = law.rates(p, v, np.zeros(0))
+    np.testing.assert_allclose(u, ref.biased_u(edges, p, v, d2, mu, bias, 1.0, 1.0, A=law.A), atol=1e-10)
+
+
+def test_uniform_range_bias_shrinks_the_formation() -> None:
+    """Everyone reads every distance b too long: no disagreement, the equilibrium is the shape with
+    every (equal) side d - b, at rest."""
+    tet = shapes.tetrahedron(10.0)
+    f = Formation(tet.graph, tet.points, np.zeros(6))
+    law = GradientLaw(f, range_bias=np.full(4, 0.5))
+    zero = np.zeros((4, 3))
+    u, _ = law.rates(tet.points * 9.5 / 10.0, zero, np.zeros(0))
+    np.testing.assert_allclose(u, 0, atol=1e-10)
+    u, _ = law.rates(tet.points, zero, np.zeros(0))
+    assert np.abs(u).max() > 1.0
+
+
+def test_printed_estimator_sign_diverges() -> None:
+    """NOTES.md §1: with d mu_hat_k/dt = +z_kᵀ v_tail (eq. Vest as printed) the paper's tetrahedron
+    blows up within a second; with the minus sign of eq. (uhat) V decreases."""
+    from scipy.integrate import solve_ivp
+
+    tet = shapes.tetrahedron(70)
+    rng = np.random.default_rng(0)
+    x0 = np.concatenate([rng.uniform(0, 100, 12), _initial_speeds_below(rng, 4, 3, 2.0).ravel(), np.zeros(6)])
+    for sign in (-1.0, 1.0):
+        law = VelocityEstimatorLaw(Formation(tet.graph, tet.points, PAPER_MU_TET), sign=sign)
+        f = ref.closed_loop(law, 4, 3)
+        sol = solve_ivp(lambda t, x, f=f: f(x), (0.0, 1.0), x0, method="DOP853", rtol=1e-9, atol=1e-9)
+        V0 = law.lyapunov(*_split(x0, 4, 3))
+        V1 = law.lyapunov(*_split(sol.y[:, -1], 4, 3))
+        if sign < 0:
+            assert sol.success and V1 < V0
+        else:
+            assert not sol.success or V1 > 1e3 * V0

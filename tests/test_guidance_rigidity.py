@@ -67,7 +67,9 @@ CATALOGUE: dict[str, Case] = {
         False,
         False,
     ),
-    "K4 in 2D (rigid, not minimal)": Case(_SQUARE + [[0, 0], [0, 0], [0.3, 0], [0, 0]], _complete(4), 5, True, False),
+    "K4 in 2D (rigid, not minimal)": Case(
+        _SQUARE + np.array([[0, 0], [0, 0], [0.3, 0], [0, 0]]), _complete(4), 5, True, False
+    ),
     "hexagon ring (flexible)": Case(_polygon(6), [(i, (i + 1) % 6) for i in range(6)], 6, False, False),
     "K33 generic": Case(_GENERIC_6, _K33, 9, True, True),
     "K33 on a conic (Bolker-Roth)": Case(_polygon(6, 2.0, 0.1), _K33, 8, False, False),
@@ -302,3 +304,32 @@ def test_rigid_motions_are_in_the_kernel(framework: tuple[np.ndarray, Graph], se
     assert np.abs(R @ dp.ravel()).max() <= 1e-10 * max(1.0, float(np.abs(p).max()) ** 2)
     # and the rank never exceeds n·m minus the rigid motions
     assert check_rigidity(p, g).rank <= full_rank(n, m)
+
+
+@pytest.mark.parametrize(("m", "n"), [(2, 400), (3, 260)])
+def test_rank_of_large_frameworks(m: int, n: int) -> None:
+    """Above a few hundred coordinates the rank comes from a sparse eigen-solver: it must agree with
+    a dense SVD, for a minimally rigid framework and for the same one with an edge removed."""
+    rng = np.random.default_rng(n)
+    p, g = henneberg_2d(n, rng) if m == 2 else tetrahedral_insertion(n, rng)
+    required = full_rank(n, m)
+    report = check_rigidity(p, g)
+    assert report.rank == required and report.minimally_rigid
+    dense = np.linalg.svd(ref.rigidity_matrix(g.B, p), compute_uv=False)
+    assert int(np.sum(dense > 1e-9 * dense[0])) == required
+    k = int(rng.integers(g.num_edges))
+    fewer = Graph.from_edges([e for j, e in enumerate(g.edges) if j != k], n)
+    flexible = check_rigidity(p, fewer)
+    assert flexible.rank == required - 1 and not flexible.infinitesimally_rigid
+    if m == 2:
+        # a degree-2 agent moved onto the line through its two neighbours: a rank drop at these
+        # positions only, which the sparse path must see
+        j = next(j for j in range(n) if len(_neighbours(g, j)) == 2)
+        a, b = _neighbours(g, j)
+        q = p.copy()
+        q[j] = q[a] + 0.37 * (q[b] - q[a])
+        assert check_rigidity(q, g).rank == required - 1
+
+
+def _neighbours(g: Graph, j: int) -> list[int]:
+    return [b for a, b in g.edges if a == j] + [a for a, b in g.edges if b == j]
