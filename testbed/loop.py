@@ -148,6 +148,17 @@ class LoopResult:
 
 
 def _check(p: FloatArray, v: FloatArray, s: FloatArray, max_speed: float, t: float) -> Failure | None:
+    speeds = np.sqrt(np.einsum("ij,ij->i", v, v))
+    # the common case in few numpy calls: finite speeds mean finite velocities (and no overflow)
+    if np.isfinite(p).all() and np.isfinite(speeds).all() and (not s.size or np.isfinite(s).all()):
+        i = int(np.argmax(speeds))
+        if speeds[i] > max_speed:
+            return Failure(t, i + 1, f"agent {i + 1} reached speed {speeds[i]:.6g} > sim.max_speed {max_speed:g}")
+        return None
+    return _check_all(p, v, s, max_speed, t)
+
+
+def _check_all(p: FloatArray, v: FloatArray, s: FloatArray, max_speed: float, t: float) -> Failure | None:
     bad = ~(np.isfinite(p).all(axis=1) & np.isfinite(v).all(axis=1))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
@@ -199,6 +210,7 @@ def run_loop(
     all_e: list[float] = []
     fill = 0
     d2 = formation.d2_head
+    tails, heads = formation.graph.tails, formation.graph.heads
     max_error_norm = 0.0
     checkpoint: tuple[float, FloatArray, FloatArray] | None = None
     checkpoint_step = sample_steps[min(len(sample_steps) - 1, round(0.9 * (len(sample_steps) - 1)))]
@@ -218,6 +230,7 @@ def run_loop(
 
     status = "completed"
     failure: Failure | None = None
+    plant_fault: Callable[[], str | None] | None = getattr(plant, "fault", None)  # e.g. MuJoCo's resets
     start = _time.perf_counter()
     dt = plant.dt
     try:
@@ -225,16 +238,19 @@ def run_loop(
             if should_stop is not None and should_stop():
                 status = "interrupted"
                 break
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"):  # one context per sample: entering one costs microseconds
                 plant.advance_to(step)
-            t = step * dt
-            p, v, s = plant.state()
-            failure = _check(p, v, s, max_speed, t)
-            with np.errstate(all="ignore"):
+                p, v, s = plant.state()
                 u, _ = law.rates(p, v, s)
-                z = p[formation.graph.tails] - p[formation.graph.heads]
+                z = p[tails] - p[heads]
                 e = np.einsum("ij,ij->i", z, z) - d2
                 V = law.lyapunov(p, v, s)
+            t = step * dt
+            failure = _check(p, v, s, max_speed, t)
+            if failure is None and plant_fault is not None:
+                reason = plant_fault()
+                if reason is not None:
+                    failure = Failure(t, None, reason)
             buf_t[fill] = t
             buf_p[fill] = p
             buf_v[fill] = v

@@ -287,9 +287,12 @@ class VehiclePlant:
         self._ticks = 0
         self._states: dict[str, Any] = {}
         self._fast = [self._make_fast(group, tracker) for group, tracker in zip(self.groups, self.trackers, strict=True)]
+        self._fast_calls = self._bind_fast_calls()
+        self._kin_index = self._kinematics_index()
         self.twin = IdealPlant(self.law, built.p0, built.v0, self.dt, "rk4", scn.sim.duration)
         self.max_gap = 0.0
         self._read_kinematics()
+        self._gap = np.linalg.norm(self.p_true - self.twin.p, axis=1)
         self._guidance_tick()
         self._tracking_tick()
 
@@ -308,10 +311,51 @@ class VehiclePlant:
         # the kernel walks the kind's rows; row r is global agent world.agents(kind)[r]
         return ft, np.ascontiguousarray(self.world.agents(kind), dtype=np.int64)
 
+    def _bind_fast_calls(self) -> list[tuple[tuple[Any, ...], tuple[Any, ...]]] | None:
+        """When every group has a compiled tick: the kernel's arguments before and after the command,
+        bound once (MjData's arrays and the plant's outputs never move; only ``command`` is replaced
+        at each guidance tick). Reading MjData's attributes and the tracker's fields per tick costs
+        more than the kernel itself for small fleets."""
+        if not self._fast or any(f is None for f in self._fast):
+            return None
+        d = self.world.data
+        post = (self.accel_desired, self.a_meas, self.quat, self.saturated, self._sq_err, self._max_err,
+                self._sat_count)
+        calls = []
+        for ft, kind_agents in self._fast:
+            pre = (ft.mode, d.qpos, d.qvel, d.qacc, d.sensordata, d.actuator_force, d.ctrl, ft.qpos, ft.qvel,
+                   ft.ctrl, ft.base, ft.sens_quat, ft.sens_acc, ft.gravity, ft.fparams, ft.mixer, ft.wind,
+                   kind_agents)
+            calls.append((pre, post))
+        return calls
+
+    def _kinematics_index(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None] | None:
+        """For a fleet of one vehicle kind: gather indices (n, m) into qpos and qvel, and the base
+        offsets to add to the positions (None for free joints), so that reading the kinematics is
+        two ``np.take`` into the plant's arrays (the same values as World.positions/velocities)."""
+        if len(self.world.index) != 1:
+            return None
+        ((kind, ix),) = self.world.index.items()
+        if not np.array_equal(ix.agents, np.arange(self.n)):
+            return None
+        m = self.m
+        qpos = np.ascontiguousarray(ix.qpos[:, :m], dtype=np.intp)
+        qvel = np.ascontiguousarray(ix.qvel[:, :m], dtype=np.intp)
+        base = None if kind == "quadrotor" else np.ascontiguousarray(ix.base[:, :m], dtype=np.float64)
+        return qpos, qvel, base
+
     # --- the multi-rate loop ---------------------------------------------------------------
 
     def _read_kinematics(self) -> None:
         """Positions and velocities of every agent, guidance frame (what the guidance measures)."""
+        if self._kin_index is not None:
+            qpos, qvel, base = self._kin_index
+            d = self.world.data
+            np.take(d.qpos, qpos, out=self.p_true, mode="clip")
+            if base is not None:
+                np.add(base, self.p_true, out=self.p_true)
+            np.take(d.qvel, qvel, out=self.v_true, mode="clip")
+            return
         m = self.m
         self.p_true[...] = self.world.positions()[:, :m]
         self.v_true[...] = self.world.velocities()[:, :m]
@@ -339,10 +383,18 @@ class VehiclePlant:
             self._wind_now = wind
 
     def _tracking_tick(self) -> None:
-        from testbed.fast_tracking import tick
-
         if self.gusts:
             self._update_wind()
+        if self._fast_calls is not None:  # every group compiled: the kernels with their bound arguments
+            from testbed.fast_tracking import _tick
+
+            command = self.command
+            for pre, post in self._fast_calls:
+                _tick(*pre, command, *post)
+            self._ticks += 1
+            return
+        from testbed.fast_tracking import tick
+
         m = self.m
         ctrl_by_kind: dict[str, np.ndarray] = {}
         slow: list[np.ndarray] = []
@@ -387,19 +439,33 @@ class VehiclePlant:
         self._ticks += 1
 
     def advance_to(self, step: int) -> None:
+        import mujoco
+
         k_t, k_g = self.k_track, self.k_guid
+        model, data = self.world.model, self.world.data
+        fresh = False  # p_true, v_true already read at the current step
+        stepped = False
         while self.steps < step:
             nxt = min(step, (self.steps // k_t + 1) * k_t)
-            self.world.step(nxt - self.steps)
+            # World.step without its kinematics refresh (mj_step recomputes it from qpos; nothing
+            # between ticks reads xpos): refreshed once below, so that xpos matches at the samples
+            mujoco.mj_step(model, data, nstep=nxt - self.steps)
+            stepped, fresh = True, False
             self.steps = nxt
             if self.steps % k_t == 0:
                 if self.steps % k_g == 0:
                     self._read_kinematics()
+                    fresh = True
                     self._guidance_tick()
                 self._tracking_tick()
-        self._read_kinematics()
+        if stepped:
+            mujoco.mj_kinematics(model, data)
+        if not fresh:
+            self._read_kinematics()
         self.twin.advance_to(step)
-        gap = float(np.linalg.norm(self.p_true - self.twin.p, axis=1).max(initial=0.0))
+        d = self.p_true - self.twin.p
+        self._gap = np.sqrt(np.add.reduce(d * d, axis=1))  # np.linalg.norm(d, axis=1), without its overhead
+        gap = float(self._gap.max(initial=0.0))
         self.max_gap = max(self.max_gap, gap)
 
     # --- what the loop reads -----------------------------------------------------------------
@@ -413,10 +479,21 @@ class VehiclePlant:
             "accel_tracked": self.a_meas,
             "ideal_p": self.twin.p,
             "ideal_v": self.twin.v,
-            "gap": np.linalg.norm(self.p_true - self.twin.p, axis=1),
+            "gap": self._gap,  # computed by advance_to from the same p_true and twin
             "quat": self.quat,
             "saturated": self.saturated.astype(float),
         }
+
+    _RESET_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
+
+    def fault(self) -> str | None:
+        """Why the physics can no longer be trusted: MuJoCo resets the state on a bad qpos/qvel/qacc."""
+        d = self.world.data
+        for name in self._RESET_WARNINGS:
+            w = d.warning[int(getattr(mujoco_warning_enum(), name))]
+            if w.number:
+                return f"MuJoCo reported {name} (the simulation state was reset) {w.number} time(s)"
+        return None
 
     def summary(self) -> dict[str, object]:
         from testbed.metrics import state_block
@@ -440,6 +517,12 @@ class VehiclePlant:
                           "agents": (g.agents + 1).tolist()} for g in self.groups],
             "mujoco_warnings": warnings,
         }
+
+
+def mujoco_warning_enum() -> Any:
+    import mujoco
+
+    return mujoco.mjtWarning
 
 
 def _subset(state: Any, rows: np.ndarray) -> Any:

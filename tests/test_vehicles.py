@@ -399,6 +399,8 @@ def test_a_mujoco_warning_is_counted_in_the_summary(tmp_path: Path, monkeypatch:
             "initial.velocities=[[2.0e10, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]")
     assert s["mujoco_warnings"]["mjWARN_BADQVEL"] >= 1
     assert sum(s["mujoco_warnings"].values()) == s["mujoco_warnings"]["mjWARN_BADQVEL"]
+    # MuJoCo reset the state: the physics can no longer be trusted, so the run stops as diverged
+    assert s["status"] == "diverged" and "mjWARN_BADQVEL" in s["failure"]["reason"]
 
 
 def test_initial_acceleration_warning_names_the_agent_and_the_limit() -> None:
