@@ -72,7 +72,11 @@ class RigidMotion:
 
 
 def rigid_body_fit(p: FloatArray, v: FloatArray) -> RigidMotion:
-    """Fit v_i ≈ v_c + ω × (p_i - p_c) over agents; p, v (n, m)."""
+    """Fit v_i ≈ v_c + ω × (p_i - p_c) over agents; p, v (n, m). NaN for a non-finite state."""
+    if not (np.isfinite(p).all() and np.isfinite(v).all()):
+        m = p.shape[1]
+        nan = float("nan")
+        return RigidMotion(np.full(m, nan), np.asarray(nan) if m == 2 else np.full(3, nan), nan)
     r = p - p.mean(axis=0)
     vc = v.mean(axis=0)
     dv = v - vc

@@ -141,7 +141,7 @@ def print_summary(summary: dict[str, Any], out_dir: str, console: Console) -> No
             mark = "[green]pass[/]" if e["passed"] else "[red]FAIL[/]"
             et.add_row(mark, e["metric"], cond, e.get("error") or _fmt(e["value"], 6))
         console.print(et)
-    console.print(f"results: [bold]{out_dir}[/] (summary.json" + (", recording.rrd)" if summary.get("recorded") else ")"))
+    console.print(f"results: [bold]{out_dir}[/] (summary.json" + (", recording.rrd)" if summary.get("recording") else ")"))
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -19,14 +19,25 @@ import sys
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
 
 from testbed.errors import EXIT_INVALID_INPUT, EXIT_OK, InputError
-from testbed.record import AXES, RANGE_FROM, RecordingData, agent_colors, edge_colors, read_recording
 from testbed.viewer import resolve_recording
+
+if TYPE_CHECKING:
+    from testbed.record import RecordingData
+
+# testbed.record (and with it rerun and pyarrow, about 0.5 s) is imported only when plotting: the
+# command line imports this module to register the subcommand.
+
+
+def _record() -> Any:
+    from testbed import record
+
+    return record
 
 FORMATS = ("png", "pdf", "svg")
 STYLE: dict[str, Any] = {
@@ -83,7 +94,7 @@ class _Run:
         if data.has("world/agents", "Points3D:positions"):
             self.t, self.p = data.positions("world/agents")
         self.n = self.p.shape[1]
-        self.colors = _rgb(agent_colors(self.n))
+        self.colors = _rgb(_record().agent_colors(self.n))
 
     def series(self, prefix: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """The scalar entities under ``prefix/`` as (name, t, values), in numeric order."""
@@ -121,7 +132,7 @@ def _fit_tail(ax: Any, curves: Sequence[tuple[np.ndarray, np.ndarray]], extra: S
         return
     t_end = max(float(t[-1]) for t, _ in curves if t.size)
     t_start = min(float(t[0]) for t, _ in curves if t.size)
-    cut = t_start + RANGE_FROM * (t_end - t_start)
+    cut = t_start + _record().RANGE_FROM * (t_end - t_start)
     late = [np.asarray(v)[t >= cut] for t, v in curves]
     vals = np.concatenate([x.ravel() for x in late] + [np.asarray(extra, dtype=np.float64)])
     vals = vals[np.isfinite(vals)]
@@ -227,7 +238,7 @@ def _edge_figure(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str) -
         return None
     fig = Figure(figsize=(5.0, 4.4))
     top, bottom = fig.subplots(2, 1, sharex=True)
-    cols = _rgb(edge_colors(len(items)))
+    cols = _rgb(_record().edge_colors(len(items)))
     for k, (name, t, v) in enumerate(items):
         label = name if len(items) <= 12 else None
         top.plot(t, v, color=cols[k], label=label)
@@ -257,7 +268,7 @@ def fig_estimator(run: _Run, Figure: Any) -> Any | None:
     if not est and not summary:
         return None
     fig, ax = _time_axes(Figure, f"{run.name}: estimates (dashed: mu)", "mu_hat_k")
-    cols = _rgb(edge_colors(max(len(est), 1)))
+    cols = _rgb(_record().edge_colors(max(len(est), 1)))
     ref = {name: v for name, _, v in run.series("estimator/mu")}
     for k, (name, t, v) in enumerate(est):
         ax.plot(t, v, color=cols[k], label=name if len(est) <= 12 else None)
@@ -296,7 +307,7 @@ def fig_accelerations(run: _Run, Figure: Any) -> Any | None:
             a = a.reshape(t.shape[0], -1)
             for j in range(a.shape[1]):
                 ax.plot(t, a[:, j], ls=style, color=f"C{j}", lw=0.9 if kind == "tracked" else 0.8,
-                        label=f"{AXES[j]} {kind}" if i == shown[0] else None)
+                        label=f"{_record().AXES[j]} {kind}" if i == shown[0] else None)
         ax.set_ylabel(f"a_{i}")
         curves = [run.data.scalars(f"accel/{i}/{kind}") for kind in ("desired", "tracked")
                   if run.data.has(f"accel/{i}/{kind}")]
@@ -342,7 +353,7 @@ def make_plots(path: str | Path, out: str | Path | None = None, *, fmt: str = "p
     out_dir = Path(out) if out is not None else rrd.parent / "plots"
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
-        run = _Run(read_recording(rrd))
+        run = _Run(_record().read_recording(rrd))
     except (ValueError, OSError) as exc:
         raise InputError(f"cannot read the recording: {exc}", file=str(rrd)) from None
     written = []

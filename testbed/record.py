@@ -1,9 +1,12 @@
 """The recording of a run: ``DIR/recording.rrd``, a Rerun file with a default layout.
 
 The :class:`Recorder` is an observer of the simulation loop. It receives blocks of samples
-(columns over time) and sends each block with ``send_columns``, one call per entity, never one
-``log`` per sample; it flushes after every block, so a run that stops early (diverged,
-interrupted, raised) leaves a readable file with everything up to its last block.
+(columns over time) and sends each block at once as columns: one chunk per entity, built with
+numpy and sent as one Arrow record batch per block (the columnar path of ``send_columns``
+without its per-call cost), never one ``log`` per sample. Rerun's writer thread puts each block
+on disk within its flush tick (0.2 s), and :meth:`Recorder.close` (called whatever the run's
+outcome) flushes and finishes the file, so a run that stops early (diverged, interrupted,
+raised, even killed) leaves a readable file with everything up to its last block.
 
 The file is deterministic: an explicit stream (never the global one), a recording id derived
 from the scenario name and seed, no wall-clock timeline and no wall-clock values (the summary
@@ -33,7 +36,10 @@ decimated in time to a fixed budget of points and segments.
 from __future__ import annotations
 
 import math
+import re
+import sys
 import uuid
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -51,11 +57,42 @@ if TYPE_CHECKING:
     from testbed.build import Built
     from testbed.loop import Block
 
+
+class _NoPandas:
+    """An import hook that hides pandas, for pyarrow's one-time "is pandas here?" check."""
+
+    def find_spec(self, name: str, path: Any = None, target: Any = None) -> None:
+        if name == "pandas" or name.startswith("pandas."):
+            raise ImportError("pandas is not needed to record")
+
+
+def _skip_pyarrow_pandas_check() -> None:
+    """Spare the recording the import of pandas (0.4 s on the development machine).
+
+    pyarrow imports pandas, if it is installed, on its first conversion of any data, only to ask
+    whether the data are pandas objects; the recorder never passes any. When pandas is not
+    imported yet, let that one check find no pandas. Explicit pandas conversions (to_pandas,
+    from_pandas) still import it as usual, after which pyarrow recognises pandas objects again.
+    """
+    if "pandas" in sys.modules:
+        return
+    hook = _NoPandas()
+    sys.meta_path.insert(0, hook)
+    try:
+        pa.array([0.0])
+    except ImportError:  # an older pyarrow that raises instead of remembering
+        pass
+    finally:
+        sys.meta_path.remove(hook)
+
+
+_skip_pyarrow_pandas_check()
+
 APPLICATION_ID = "formation-testbed"
 TIMELINE = "time"
 PER_AGENT_LIMIT = 50  # above this many agents: summary series instead of one per agent/edge
-TRAIL_BUDGET = 200_000  # trail points over the whole run (decimated in time beyond it)
-SEGMENT_BUDGET = 200_000  # edge and ghost segments over the whole run (decimated beyond it)
+TRAIL_BUDGET = 250_000  # trail points over the whole run (decimated in time beyond it)
+SEGMENT_BUDGET = 250_000  # edge and ghost segments over the whole run (decimated beyond it)
 RANGE_FROM = 0.1  # plots' y ranges fit the samples after this fraction of the duration
 NAMESPACE = uuid.UUID("3f9a4c52-4a43-5b0e-9d1b-6f7e1c0a2b11")  # fixed: recording ids from name + seed
 
@@ -115,6 +152,11 @@ def error_colors(relative_error: FloatArray) -> np.ndarray:
     """uint8 RGB for |distance error| / d_k (any shape): log scale, 1e-4 green, 1e-1 and above red."""
     out: np.ndarray = _ERROR_RGB[_error_index(relative_error)]
     return out
+
+
+def application_id(name: str) -> str:
+    """``formation-testbed-<scenario>`` (Rerun 0.41 wants letters, digits, - and _ only)."""
+    return f"{APPLICATION_ID}-" + re.sub(r"[^A-Za-z0-9_-]", "_", name)
 
 
 def recording_id(name: str, seed: int) -> uuid.UUID:
@@ -289,8 +331,11 @@ def summary_markdown(summary: Mapping[str, Any] | None) -> str:
             lines.append(f"- {key}: {_fmt(final[key])}")
     if final.get("speeds") is not None and len(final["speeds"]) <= PER_AGENT_LIMIT:
         lines.append("- speeds: " + ", ".join(f"{i + 1}: {_fmt(s)}" for i, s in enumerate(final["speeds"])))
-    if "tracking" in summary:
-        lines.append(f"- tracking: {_fmt(summary['tracking'])}")
+    tracking = summary.get("tracking")
+    if isinstance(tracking, dict):
+        worst = {key: max(val) if isinstance(val, list) and val else val for key, val in tracking.items()
+                 if key in ("max_gap_to_ideal", "accel_rms_error", "accel_max_error", "saturated_fraction")}
+        lines.append("- tracking (worst agent): " + ", ".join(f"{k} {_fmt(v)}" for k, v in worst.items()))
     exp = summary.get("expect") or []
     if exp:
         lines += ["", "| | metric | condition | value |", "|---|---|---|---|"]
@@ -381,8 +426,8 @@ class _Batches:
 class Recorder:
     """Writes ``recording.rrd`` as blocks arrive; ``close(summary)`` finishes the file.
 
-    Cheap by construction: per block one ``send_columns`` per entity with arrays computed by
-    numpy over the whole block, no Python loop over samples.
+    Cheap by construction: per block, arrays computed by numpy over the whole block (no Python
+    loop over samples, a loop over entities only to name the columns) and one record batch sent.
     """
 
     def __init__(self, built: Built, path: str | Path, *, blueprint: bool = True):
@@ -423,8 +468,11 @@ class Recorder:
         self._ranges: dict[str, tuple[float, float]] = {}
         self.closed = False
 
+        # one application per scenario: the viewer keeps one layout per application, and this
+        # layout (camera, axis ranges) belongs to this scenario
         self.rec = rr.RecordingStream(
-            APPLICATION_ID, recording_id=recording_id(scn.name, scn.initial.seed), send_properties=False
+            application_id(scn.name), recording_id=recording_id(scn.name, scn.initial.seed),
+            send_properties=False,
         )
         self.rec.set_log_time_enabled(False)
         self.rec.set_log_tick_enabled(False)
@@ -459,7 +507,8 @@ class Recorder:
 
         scn = self.built.scenario
         steps = max(1, round(scn.sim.duration / scn.sim.dt))
-        return steps // default_record_every(scn) + 2
+        every = default_record_every(scn)
+        return steps // every + 1 + int(steps % every != 0)  # as the loop samples: 0, every, ..., the last
 
     def _log_static(self, scenario_yaml: str, analysis_md: str) -> None:
         rec = self.rec
@@ -468,11 +517,12 @@ class Recorder:
         rec.log("scenario", rr.TextDocument(scenario_yaml, media_type="text/plain"), static=True)
         rec.log("analysis", rr.TextDocument(analysis_md, media_type="text/markdown"), static=True)
         rec.log("world/agents", rr.Points3D.from_fields(
-            colors=self.colors, labels=labels, radii=_ui(5.0 if n <= 20 else 3.0), show_labels=self.per_agent,
+            colors=self.colors, labels=labels, radii=_ui(5.0 if n <= 20 else 3.0 if n <= 200 else 1.5),
+            show_labels=self.per_agent,
         ), static=True)
         if self.trails:
             rec.log("world/trails", rr.LineStrips3D.from_fields(colors=self.colors, radii=_ui(0.75)), static=True)
-        rec.log("world/edges", rr.LineStrips3D.from_fields(radii=_ui(1.5)), static=True)
+        rec.log("world/edges", rr.LineStrips3D.from_fields(radii=_ui(1.5 if self.E <= 200 else 0.6)), static=True)
         rec.log("world/desired", rr.LineStrips3D.from_fields(colors=[GHOST], radii=_ui(0.75)), static=True)
         # start: a cross per agent, arms along each axis, 3 % of the largest desired distance
         p0 = _pad3(np.asarray(self.built.p0, dtype=np.float64))
@@ -561,16 +611,19 @@ class Recorder:
                         colors=np.concatenate([self.colors, np.full((n, 1), 90, np.uint8)], axis=1),
                         radii=_ui(0.5)), static=True)
             elif key == "quat":
-                size = 0.04 * float(self.d.max(initial=1.0))
+                # a body 3 % of the largest desired distance across, translucent, so that the
+                # agent's point and label show through
+                size = 0.015 * float(self.d.max(initial=1.0))
+                body = np.concatenate([self.colors, np.full((n, 1), 150, np.uint8)], axis=1)
                 if self.per_agent:
                     for i in range(n):
-                        rec.log(f"world/vehicles/{i + 1}", rr.TransformAxes3D(2.0 * size), static=True)
+                        rec.log(f"world/vehicles/{i + 1}", rr.TransformAxes3D(3.0 * size), static=True)
                         rec.log(f"world/vehicles/{i + 1}/body", rr.Boxes3D(
-                            half_sizes=[size, size, 0.3 * size], colors=self.colors[i], fill_mode="solid"),
+                            half_sizes=[size, size, 0.3 * size], colors=body[i], fill_mode="solid"),
                             static=True)
                 else:
                     rec.log("world/vehicles", rr.Boxes3D.from_fields(
-                        half_sizes=[[size, size, 0.3 * size]], colors=self.colors, fill_mode="solid"), static=True)
+                        half_sizes=[[size, size, 0.3 * size]], colors=body, fill_mode="solid"), static=True)
         if new:
             self.rec.flush(timeout_sec=0.0)
 
@@ -817,16 +870,17 @@ def _fixed_ids(container: Any, prefix: str = "root") -> None:
             _fixed_ids(child, f"{prefix}/{i}")
 
 
-def _side_view(velocity: np.ndarray | None) -> np.ndarray:
-    """A unit vector from the formation to the camera: beside and a little ahead of its travel,
-    so that the trails behind it recede across the view; oblique from above when it is at rest."""
+def _side_view(velocity: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors (formation -> camera, backwards along the travel) for a moving formation:
+    the camera beside and a little ahead, so that the trails recede across the view. At rest:
+    oblique from above, and no "backwards"."""
     default = np.array([1.0, -1.3, 0.8]) / np.linalg.norm([1.0, -1.3, 0.8])
     if velocity is None or not np.isfinite(velocity).all():
-        return default
+        return default, np.zeros(3)
     v = _pad3(np.asarray(velocity, dtype=np.float64)).astype(np.float64)
     speed = float(np.linalg.norm(v))
-    if speed < 1e-9:
-        return default
+    if speed < 1e-6:
+        return default, np.zeros(3)
     u = v / speed
     side = np.cross(u, [0.0, 0.0, 1.0])
     if np.linalg.norm(side) < 0.3:  # travelling (nearly) vertically
@@ -834,8 +888,7 @@ def _side_view(velocity: np.ndarray | None) -> np.ndarray:
     side /= np.linalg.norm(side)
     up = np.cross(side, u)
     d = side + 0.5 * u + 0.35 * up * np.sign(up[2] or 1.0)
-    out: np.ndarray = d / np.linalg.norm(d)
-    return out
+    return d / np.linalg.norm(d), -u
 
 
 def _eye(layout: _Layout) -> rrb.EyeControls3D | None:
@@ -854,12 +907,19 @@ def _eye(layout: _Layout) -> rrb.EyeControls3D | None:
         far = float(np.linalg.norm(start - c, axis=1).max(initial=0.0)) if np.isfinite(start).all() else np.inf
         if far < 4.0 * radius:
             radius = max(radius, far)
+    target = c
     if layout.planar:
         offset = np.array([0.0, -0.05, 1.0]) * 2.6 * radius
     else:
-        offset = _side_view(layout.velocity) * 6.0 * radius
-    return rrb.EyeControls3D(position=(c + offset).tolist(), look_target=c.tolist(), eye_up=[0.0, 0.0, 1.0],
-                             tracking_entity="world/agents")
+        span = layout.t_range[1] - layout.t_range[0]
+        v = layout.velocity
+        travelling = v is not None and bool(np.isfinite(v).all()) and float(np.linalg.norm(v)) * span > 2.0 * radius
+        side, behind = _side_view(v if travelling else None)
+        moving = bool(np.any(behind))
+        target = c + 4.0 * radius * behind  # the formation off centre, its trail across the view
+        offset = side * (14.0 if moving else 3.5) * radius
+    return rrb.EyeControls3D(position=(target + offset).tolist(), look_target=target.tolist(),
+                             eye_up=[0.0, 0.0, 1.0], tracking_entity="world/agents")
 
 
 def default_blueprint(layout: _Layout, ranges: Mapping[str, tuple[float, float]] | None = None) -> rrb.Blueprint:
@@ -977,7 +1037,9 @@ class RecordingData:
 
 def read_recording(path: str | Path) -> RecordingData:
     """Read the first recording of an .rrd file (complete, or cut short without a footer)."""
-    reader = rr.chunk.RrdReader(str(path))
+    with warnings.catch_warnings():  # a file cut short (killed run) has no footer: fine for a full scan
+        warnings.simplefilter("ignore")
+        reader = rr.chunk.RrdReader(str(path))
     stores = reader.recordings()
     if not stores:
         raise ValueError(f"{path}: no recording in this file")
@@ -1011,6 +1073,7 @@ __all__ = [
     "Recorder",
     "RecordingData",
     "agent_colors",
+    "application_id",
     "best_fit_shape",
     "default_blueprint",
     "error_colors",

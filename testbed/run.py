@@ -183,6 +183,8 @@ def run_scenario(
     plant = make_plant(built)
     observers: list[Observer] = []
     recorder = None
+    if not record:  # an earlier run's recording must not pass for this one's
+        (out_dir / "recording.rrd").unlink(missing_ok=True)
     if record:
         from testbed.record import Recorder
 
@@ -197,6 +199,7 @@ def run_scenario(
             progress=progress, should_stop=should_stop,
         )
         summary = summarise(built, plant, result, str(path))
+        summary["recording"] = "recording.rrd" if record else None
     finally:
         if recorder is not None:
             recorder.close(locals().get("summary"))

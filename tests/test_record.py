@@ -74,6 +74,7 @@ def test_entity_paths_of_the_contract(motion: tuple[dict[str, Any], Path]) -> No
     assert not missing, f"missing entities: {sorted(missing)}"
     assert not any(e.startswith("estimator/") for e in d.entities)  # not an estimator law
     assert d.recording_id == str(recording_id(summary["name"], summary["seed"]))
+    assert d.application_id == "formation-testbed-tetra-motion"
 
 
 def test_values_match_the_summary(motion: tuple[dict[str, Any], Path]) -> None:
