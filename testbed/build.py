@@ -161,7 +161,7 @@ def build_graph(scn: Scenario, shape: shapes.Shape, file: str) -> Graph:
             where = "formation.incidence"
         elif f.edges is not None:
             if not f.edges:
-                raise InputError("formation.edges is empty; give [tail, head] pairs (agents numbered from 1)",
+                raise InputError("the list is empty; give pairs such as [2, 1] (tail, head, agents numbered from 1)",
                                  file=file, field="formation.edges")
             check_edges(f.edges, shape.n, file)
             graph = Graph.from_edges(f.edges, shape.n, base=1)

@@ -12,6 +12,7 @@ from types import FrameType
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from testbed.errors import (
@@ -32,7 +33,7 @@ out_console = Console(highlight=False)
 def _print_input_error(exc: InputError) -> None:
     errors = exc.errors if isinstance(exc, InputErrors) else [exc]
     for e in errors:
-        err_console.print(f"[bold red]error[/]: {e}", markup=True, soft_wrap=True)
+        err_console.print(f"[bold red]error[/]: {escape(str(e))}", markup=True, soft_wrap=True)
 
 
 class _Stop:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from guidance.analysis import rigid_body_fit
+from guidance.analysis import RigidMotion, rigid_body_fit
 from guidance.graph import FloatArray, relative_positions
 from guidance.laws import Formation
 
@@ -24,7 +24,8 @@ def parse_metric_path(path: str) -> list[str | int]:
     for part in path.split("."):
         m = _PART.match(part)
         if not m:
-            raise ValueError(f"metric {path!r}: {part!r} is not a name with optional [index]")
+            raise ValueError(f"metric {path!r}: {part!r} is not a name with an optional index, such as speeds "
+                             f"or speeds[3]")
         out.append(m.group(1))
         out.extend(int(i) for i in re.findall(r"\[(-?\d+)\]", m.group(2)))
     return out
@@ -101,7 +102,11 @@ def state_block(
     sq_err = dist**2 - formation.d2_head
     d_err = dist - formation.d_head
     speeds = np.linalg.norm(v, axis=1)
-    fit = rigid_body_fit(p, v)
+    try:
+        fit = rigid_body_fit(p, v)
+    except np.linalg.LinAlgError:  # a run that overflowed (inf/NaN states): the summary says null, not crash
+        nan = np.full(p.shape[1], np.nan)
+        fit = RigidMotion(nan, nan if p.shape[1] == 3 else np.asarray(np.nan), float("nan"))
     mu = formation.mismatch
     block: dict[str, Any] = {
         "time": t,
@@ -328,6 +333,8 @@ def _per(walked: str) -> str:
 def _null_message(walked: str, law: str) -> str:
     leaf = walked.rsplit(".", 1)[-1].split("[", 1)[0]
     why = _NULL_UNLESS.get(leaf)
-    if why is not None:
+    if why is not None and law not in why[0]:
         return f"{walked} is null for law {law}: {why[1]}"
+    if leaf == "mu_hat_relative_error":
+        return f"{walked} is null for this scenario: formation.mismatch is zero, so there is no relative error"
     return f"{walked} is null for this scenario, so no condition on it can hold"

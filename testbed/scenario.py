@@ -751,7 +751,8 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
         key = str(loc[-1]) if loc else "?"
         allowed = list(it.parent.model_fields) if it.parent is not None else _allowed_keys(model, loc[:-1])
         close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
-        hint = f"; did you mean '{close[0]}'?" if close else (f"; expected one of: {', '.join(allowed)}" if allowed else "")
+        listed = f"; expected one of: {', '.join(allowed)}" if allowed else ""
+        hint = f"; did you mean '{close[0]}'?" if close else listed
         return f"unknown key '{key}'{hint}"
     desc = _describe(it.ann, it.meta) if it.ann is not None else None
     base = _strip(it.ann)[0] if it.ann is not None else None
@@ -779,7 +780,7 @@ def _message(it: _Located, model: type[BaseModel]) -> str:
             msg += " (" + re.sub(r"\[([a-z#/@][^\[\]]*)\]", r"(\1)", desc_field) + ")"
     if kind == "string_pattern_mismatch" and loc == ("name",):
         msg = _NAME_PATTERN_HELP
-    if kind != "value_error" and "input" in err and not (kind in ("too_short", "too_long")):
+    if kind != "value_error" and "input" in err and kind not in ("too_short", "too_long"):
         msg += f" (got {_show(err['input'])})"
     if kind == "literal_error" and isinstance(it.input, str) and typing.get_origin(base) is Literal:
         close = difflib.get_close_matches(it.input, [str(v) for v in typing.get_args(base)], n=1, cutoff=0.6)
@@ -949,7 +950,8 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
     context, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
     text = f"invalid YAML{where}: {problem}"
     if context:
-        opened = f" started on line {cmark.line + 1}" if cmark is not None and (mark is None or cmark.line != mark.line) else ""
+        elsewhere = cmark is not None and (mark is None or cmark.line != mark.line)
+        opened = f" started on line {cmark.line + 1}" if elsewhere else ""
         text += f" ({context}{opened})"
     if "\\t" in problem or "\t" in problem:
         text += "; YAML indents with spaces, not tabs"

@@ -190,6 +190,9 @@ def check_vehicles(built: Built) -> list[str]:
         warn = []
         if scn.sensors.position_noise or scn.sensors.velocity_noise:
             warn.append("sensors noise applies to vehicle plants only; the ideal plant measures exactly")
+        if scn.guidance.rate is not None or scn.tracking.rate is not None:
+            warn.append("guidance.rate and tracking.rate apply to vehicle plants only; the ideal plant evaluates "
+                        "the law at every integrator stage")
         return warn
     rates(scn, file)
     groups = vehicle_groups(scn, built.formation.n, file)

@@ -1,5 +1,5 @@
 # Malformed: an empty edge list.
-# expect: formation.edges | formation.edges is empty
+# expect: formation.edges | the list is empty | pairs such as [2, 1]
 # line: 8
 name: bad
 dimension: 3

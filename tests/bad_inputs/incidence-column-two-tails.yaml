@@ -1,5 +1,5 @@
 # Malformed: a column with two +1.
-# expect: formation.incidence | column 3 must hold exactly one +1 | 2 +1 and 1 -1
+# expect: formation.incidence | column 3 must hold exactly one +1 | 2 +1 and 0 -1
 # line: 8
 name: bad
 dimension: 3

@@ -1,5 +1,5 @@
 # Malformed: a metric path with an empty component.
-# expect: expect[0].metric | is not a name with optional [index]
+# expect: expect[0].metric | is not a name with an optional index, such as speeds or speeds[3]
 # line: 23
 name: bad
 dimension: 3

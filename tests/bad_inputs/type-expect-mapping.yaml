@@ -1,5 +1,5 @@
 # Malformed: expect as a single mapping instead of a list.
-# expect: expect | valid list | (got a mapping)
+# expect: expect | expected a list of mappings {metric} | (got a mapping)
 # line: 11
 name: bad
 dimension: 2

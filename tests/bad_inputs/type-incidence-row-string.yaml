@@ -1,5 +1,5 @@
 # Malformed: an incidence row that is a string.
-# expect: formation.incidence[2] | valid list | (got '0 -1 1 0 1 0')
+# expect: formation.incidence[2] | expected a list of integers | (got '0 -1 1 0 1 0')
 # line: 11
 name: bad
 dimension: 3

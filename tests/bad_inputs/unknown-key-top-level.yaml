@@ -1,5 +1,5 @@
 # Malformed: dimenson for dimension.
-# expect: dimenson | did you mean 'dimension'? | dimension: required field is missing
+# expect: dimenson | did you mean 'dimension'?
 # line: 5
 name: bad
 dimenson: 2

@@ -1,6 +1,6 @@
 # Malformed: a key indented one space less than its siblings.
-# expect: invalid YAML | column
-# line: 16
+# expect: invalid YAML | column 2 | check the indentation of this line
+# line: 15
 name: bad
 dimension: 3
 formation:
