@@ -18,7 +18,9 @@ def median_time(fn: Callable[[], object], repeats: int) -> float:
     return statistics.median(times)
 
 
-def interleaved_ratio(ours: Callable[[], object], ref: Callable[[], object], repeats: int) -> tuple[float, float, float]:
+def interleaved_ratio(
+    ours: Callable[[], object], ref: Callable[[], object], repeats: int
+) -> tuple[float, float, float]:
     """(median ours, median ref, median of per-repeat ratios ours/ref), alternating the two so that
     a slow moment of the machine hits both."""
     ours()

@@ -7,6 +7,7 @@ evaluation, four evaluations per RK4 step, arrays allocated as it goes.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -17,8 +18,15 @@ from guidance.rigidity import tetrahedral_insertion
 from testbed.loop import IdealPlant
 
 
+def _advance(plant: IdealPlant, steps: int) -> None:
+    plant.advance_to(plant.steps + steps)
+
+
 def naive_rk4(p: np.ndarray, v: np.ndarray, mu_hat: np.ndarray, tails: np.ndarray, heads: np.ndarray,
-              d2: np.ndarray, mu: np.ndarray, dt: float, steps: int) -> None:
+              d2: np.ndarray, mu: np.ndarray, dt: float, steps: int, copy: bool = False) -> None:
+    """``steps`` RK4 steps of Theorem est, in place (on copies with ``copy``)."""
+    if copy:
+        p, v, mu_hat = p.copy(), v.copy(), mu_hat.copy()
     def f(p: np.ndarray, v: np.ndarray, mh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         z = p[tails] - p[heads]
         e = np.sum(z * z, axis=1) - d2
@@ -53,14 +61,9 @@ def bench_ideal(sizes: tuple[int, ...] = (4, 10, 100, 1000), quick: bool = False
 
         plant = IdealPlant(law, x0, np.zeros_like(x0), dt, "rk4", 1e9)
         out["backend"] = plant.backend
-
-        def ours() -> None:
-            plant.advance_to(plant.steps + steps)
-
-        def ref() -> None:
-            naive_rk4(x0.copy(), np.zeros_like(x0), np.zeros(g.num_edges), g.tails, g.heads, f.d2_head,
-                      f.mismatch, dt, naive_steps)
-
+        ours = functools.partial(_advance, plant, steps)
+        ref = functools.partial(naive_rk4, x0, np.zeros_like(x0), np.zeros(g.num_edges), g.tails, g.heads,
+                                f.d2_head, f.mismatch, dt, naive_steps, copy=True)
         t_ours, t_ref, _ = interleaved_ratio(ours, ref, 3 if quick else 5)
         per_ours, per_ref = t_ours / steps, t_ref / naive_steps
         out["ideal_vs_naive"][str(n)] = per_ref / per_ours

@@ -228,7 +228,8 @@ def motion_parameters(scn: Scenario, formation: Formation, file: str) -> MotionP
     m = scn.dimension
     vel = np.zeros(m) if spec.velocity is None else np.asarray(spec.velocity, float)
     if vel.shape != (m,):
-        raise InputError(f"needs {m} components (dimension {m}), got {vel.size}", file=file, field="guidance.motion.velocity")
+        raise InputError(f"needs {m} components (dimension {m}), got {vel.size}", file=file,
+                         field="guidance.motion.velocity")
     w_raw = spec.angular_velocity
     if m == 2:
         if isinstance(w_raw, list):
@@ -237,10 +238,12 @@ def motion_parameters(scn: Scenario, formation: Formation, file: str) -> MotionP
         omega: Any = 0.0 if w_raw is None else float(w_raw)
     else:
         if w_raw is not None and not isinstance(w_raw, list):
-            raise InputError("in 3D the angular velocity has 3 components", file=file, field="guidance.motion.angular_velocity")
+            raise InputError("in 3D the angular velocity has 3 components", file=file,
+                             field="guidance.motion.angular_velocity")
         omega = np.zeros(3) if w_raw is None else np.asarray(w_raw, float)
         if omega.shape != (3,):
-            raise InputError(f"needs 3 components, got {omega.size}", file=file, field="guidance.motion.angular_velocity")
+            raise InputError(f"needs 3 components, got {omega.size}", file=file,
+                             field="guidance.motion.angular_velocity")
     try:
         return design_motion(formation.shape, formation.graph, vel, omega)
     except ValueError as exc:
@@ -292,7 +295,9 @@ def range_bias(scn: Scenario, n: int, file: str) -> FloatArray | None:
     return np.full(n, float(b))
 
 
-def initial_state(scn: Scenario, formation: Formation, rng: np.random.Generator, file: str) -> tuple[FloatArray, FloatArray]:
+def initial_state(
+    scn: Scenario, formation: Formation, rng: np.random.Generator, file: str
+) -> tuple[FloatArray, FloatArray]:
     n, m = formation.n, formation.dimension
     spec = scn.initial
     pos = spec.positions

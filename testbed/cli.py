@@ -114,7 +114,8 @@ def print_summary(summary: dict[str, Any], out_dir: str, console: Console) -> No
                   f"({_fmt(summary['timing']['realtime_factor'], 3)}x real time, {summary['steps']} steps)")
     table.add_row("max |distance error|", _fmt(final["max_abs_distance_error"]))
     table.add_row("max |squared error|", _fmt(final["max_abs_squared_error"]))
-    table.add_row("speeds", ", ".join(_fmt(s) for s in final["speeds"][:12]) + (" ..." if len(final["speeds"]) > 12 else ""))
+    more = " ..." if len(final["speeds"]) > 12 else ""
+    table.add_row("speeds", ", ".join(_fmt(s) for s in final["speeds"][:12]) + more)
     if final.get("mu_hat_error") is not None:
         table.add_row("max |mu_hat - mu|", _fmt(final["mu_hat_error"]))
     table.add_row("time to 1% error", _fmt(final["time_to_1pct"]) + (" s" if final["time_to_1pct"] is not None else ""))
@@ -142,7 +143,8 @@ def print_summary(summary: dict[str, Any], out_dir: str, console: Console) -> No
             mark = "[green]pass[/]" if e["passed"] else "[red]FAIL[/]"
             et.add_row(mark, e["metric"], cond, e.get("error") or _fmt(e["value"], 6))
         console.print(et)
-    console.print(f"results: [bold]{out_dir}[/] (summary.json" + (", recording.rrd)" if summary.get("recording") else ")"))
+    files = "summary.json, recording.rrd" if summary.get("recording") else "summary.json"
+    console.print(f"results: [bold]{out_dir}[/] ({files})")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -199,10 +201,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
             worst = EXIT_INVALID_INPUT
             continue
         a = built.analysis
-        lines = [f"[green]ok[/] {path}: {scn.name} ({built.formation.n} agents, {built.formation.graph.num_edges} edges, "
+        f = built.formation
+        lines = [f"[green]ok[/] {path}: {scn.name} ({f.n} agents, {f.graph.num_edges} edges, "
                  f"{scn.dimension}D, law {scn.guidance.law})"]
         lines.append(f"  rigidity: {'infinitesimally rigid' if a['rigid'] else 'NOT rigid'}"
-                     f"{' and minimal' if a['minimally_rigid'] else ''} (rank {a['rigidity_rank']} of {a['required_rank']})")
+                     f"{' and minimal' if a['minimally_rigid'] else ''} "
+                     f"(rank {a['rigidity_rank']} of {a['required_rank']})")
         if a.get("assumption1") is not None:
             a1 = a["assumption1"]
             lines.append(f"  Assumption 1: {'holds' if a1['hurwitz'] else 'FAILS'} "
@@ -210,7 +214,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if a.get("predicted_speeds") is not None:
             pm = a["predicted_motion"]
             lines.append("  predicted steady speeds: " + ", ".join(f"{s:.4f}" for s in a["predicted_speeds"]))
-            lines.append(f"  predicted centroid speed {pm['centroid_speed']:.4f}, angular speed {pm['angular_speed']:.4f} rad/s")
+            lines.append(f"  predicted centroid speed {pm['centroid_speed']:.4f}, "
+                         f"angular speed {pm['angular_speed']:.4f} rad/s")
         for w in a.get("warnings", []):
             lines.append(f"  [yellow]warning[/]: {w}")
         for line in lines:

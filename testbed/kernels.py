@@ -126,10 +126,11 @@ if HAVE_NUMBA:
     def _rk4(p, v, s, dt, nsteps, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah):  # type: ignore[no-untyped-def]
         n, m = p.shape
         ns = s.shape[0]
-        a1 = np.empty((n, m)); a2 = np.empty((n, m)); a3 = np.empty((n, m)); a4 = np.empty((n, m))
-        r1 = np.empty(ns); r2 = np.empty(ns); r3 = np.empty(ns); r4 = np.empty(ns)
-        pt = np.empty((n, m)); vt = np.empty((n, m)); v2 = np.empty((n, m)); v3 = np.empty((n, m))
-        v4 = np.empty((n, m)); st = np.empty(ns)
+        # stage buffers, allocated once per call (a call runs many steps)
+        a1, a2, a3, a4 = np.empty((n, m)), np.empty((n, m)), np.empty((n, m)), np.empty((n, m))
+        r1, r2, r3, r4 = np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns)
+        pt, vt, v2, v3, v4 = np.empty((n, m)), np.empty((n, m)), np.empty((n, m)), np.empty((n, m)), np.empty((n, m))
+        st = np.empty(ns)
         h2 = 0.5 * dt
         h6 = dt / 6.0
         args = (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah)

@@ -34,7 +34,7 @@ def find_scenario(ref: str) -> Path:
     matches = sorted(SCENARIO_DIR.rglob(f"{Path(ref).name}.yaml")) if SCENARIO_DIR.is_dir() else []
     if len(matches) == 1:
         return matches[0]
-    if p.suffix in (".yaml", ".yml") or os.sep in ref and not matches:
+    if p.suffix in (".yaml", ".yml") or (os.sep in ref and not matches):
         raise InputError("file not found", file=ref)
     names = ", ".join(shipped_names()[:8])
     raise InputError(f"no such file or shipped scenario (shipped: {names}, ...; see `testbed list`)", file=ref)
@@ -141,13 +141,15 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
         "analysis": to_jsonable(built.analysis),
     }
     if result.failure is not None:
-        summary["failure"] = {"time": result.failure.time, "agent": result.failure.agent, "reason": result.failure.reason}
+        f = result.failure
+        summary["failure"] = {"time": f.time, "agent": f.agent, "reason": f.reason}
     summary.update(to_jsonable(plant.summary()))
     summary["expect"] = evaluate_expectations(summary, list(scn.expect))
     # A scenario may expect its own failure (e.g. a printed sign that diverges): an expectation on
     # ``status`` then replaces the requirement that the run completes.
     status_expected = any(e["metric"] == "status" for e in summary["expect"])
-    summary["passed"] = (status_expected or result.status == "completed") and all(e["passed"] for e in summary["expect"])
+    completed = status_expected or result.status == "completed"
+    summary["passed"] = completed and all(e["passed"] for e in summary["expect"])
     return summary
 
 

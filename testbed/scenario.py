@@ -812,7 +812,9 @@ def _field_description(model: type[BaseModel], loc: tuple[str | int, ...]) -> st
     return found
 
 
-def validation_errors(exc: ValidationError, file: str, lines: Mapping[tuple[str | int, ...], int], model: type[BaseModel]) -> InputErrors:
+def validation_errors(
+    exc: ValidationError, file: str, lines: Mapping[tuple[str | int, ...], int], model: type[BaseModel]
+) -> InputErrors:
     errors: list[InputError] = []
     seen: set[tuple[tuple[str | int, ...], str]] = set()
     items = _collapse_unions([_Located(err, model) for err in exc.errors(include_url=False)])
@@ -996,7 +998,8 @@ def scenario_from_data(
 ) -> Scenario:
     lines = lines or {}
     if not isinstance(data, dict):
-        raise InputError(f"expected a mapping of scenario fields at the top level, got {type(data).__name__}", file=file)
+        raise InputError(f"expected a mapping of scenario fields at the top level, got {type(data).__name__}",
+                         file=file)
     for item in overrides:
         key, value = parse_override(item)
         data = apply_override(data, key, value, label=item.partition("=")[0])
