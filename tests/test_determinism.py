@@ -66,3 +66,38 @@ def test_rerun_in_another_process_is_identical(tmp_path: Path) -> None:
     there = json.loads((out / "summary.json").read_text())
     there.pop("timing")
     _assert_same(here, there)
+
+
+RERUN = Path(sys.executable).with_name("rerun")
+ALL = [p for p in sorted(SCENARIO_DIR.rglob("*.yaml")) if "sweeps" not in p.parts]
+
+
+def _cases() -> list[Any]:
+    from testbed.scenario import read_yaml
+
+    cases = []
+    for p in ALL:
+        ideal = read_yaml(p)[0].get("plant", "ideal") == "ideal"
+        for integrator in ("rk4", "semi-implicit") if ideal else ("vehicle",):
+            cases.append(pytest.param(p, integrator, id=f"{p.relative_to(SCENARIO_DIR).with_suffix('')}-{integrator}"))
+    return cases
+
+
+@pytest.mark.skipif(not RERUN.exists(), reason="the rerun program is not installed")
+@pytest.mark.parametrize(("path", "integrator"), _cases())
+def test_every_scenario_records_the_same_file_twice(path: Path, integrator: str, tmp_path: Path) -> None:
+    """Same scenario, same seed: identical summary (timing aside) and identical recording content."""
+    overrides = ["sim.duration=0.2", "expect=[]"]
+    if integrator != "vehicle":
+        overrides.append(f"sim.integrator={integrator}")
+    runs = []
+    for tag in ("a", "b"):
+        out = tmp_path / tag
+        run_scenario(str(path), overrides=overrides, out=str(out), record=True)
+        summary = json.loads((out / "summary.json").read_text())
+        summary.pop("timing")
+        runs.append((summary, out / "recording.rrd"))
+    _assert_same(runs[0][0], runs[1][0])
+    proc = subprocess.run([str(RERUN), "rrd", "compare", str(runs[0][1]), str(runs[1][1])],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
