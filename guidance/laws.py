@@ -200,17 +200,10 @@ class GradientLaw(_EdgeLaw):
 
 
 @dataclass(frozen=True, eq=False)
-class VelocityEstimatorLaw(_EdgeLaw):
-    """Theorem est: u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), d mu_hat/dt = -D_zᵀ S̄1ᵀ v.
-
-    The tail of edge k estimates mu_k from z_k and its own velocity (sign as NOTES.md §1).
-    ``sign`` = +1 gives the proof's printed eq. (Vest), which diverges; kept to show the slip.
-    """
+class _EstimatorLaw(_EdgeLaw):
+    """The laws whose state is mu_hat (E,): the tails' estimates of the mismatches."""
 
     mu_hat0: FloatArray | None = None
-    sign: float = -1.0
-    name: str = "estimator-velocity"
-    order: int = 2
 
     @property
     def state_size(self) -> int:
@@ -224,9 +217,26 @@ class VelocityEstimatorLaw(_EdgeLaw):
     def mu_hat(self, s: FloatArray) -> FloatArray | None:
         return s
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _accel(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), with the tails' z and own errors."""
         z_t, z_h, e_t, e_h = self._measure(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h)
+        return -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h), z_t, e_t
+
+
+@dataclass(frozen=True, eq=False)
+class VelocityEstimatorLaw(_EstimatorLaw):
+    """Theorem est: u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), d mu_hat/dt = -D_zᵀ S̄1ᵀ v.
+
+    The tail of edge k estimates mu_k from z_k and its own velocity (sign as NOTES.md §1).
+    ``sign`` = +1 gives the proof's printed eq. (Vest), which diverges; kept to show the slip.
+    """
+
+    sign: float = -1.0
+    name: str = "estimator-velocity"
+    order: int = 2
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        u, z_t, _ = self._accel(p, v, s)
         v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
         return u, self.sign * np.einsum("ij,ij->i", z_t, v_tail)
 
@@ -238,14 +248,13 @@ class VelocityEstimatorLaw(_EdgeLaw):
 
 
 @dataclass(frozen=True, eq=False)
-class GainEstimatorLaw(_EdgeLaw):
+class GainEstimatorLaw(_EstimatorLaw):
     """Theorem est2: the same u, with d mu_hat_k/dt = kappa (e_k + mu_k - mu_hat_k).
 
     The tail measures its own error e_k + mu_k, so the estimator is distributed.
     """
 
     kappa: float = 1.0
-    mu_hat0: FloatArray | None = None
     name: str = "estimator-gain"
     order: int = 2
     _P: FloatArray | None = field(init=False, repr=False, default=None)
@@ -263,21 +272,8 @@ class GainEstimatorLaw(_EdgeLaw):
                 P = scipy.linalg.solve_continuous_lyapunov(F.T, -2.0 * np.eye(size))
         object.__setattr__(self, "_P", P)
 
-    @property
-    def state_size(self) -> int:
-        return self.formation.graph.num_edges
-
-    def initial_state(self) -> FloatArray:
-        if self.mu_hat0 is None:
-            return np.zeros(self.state_size)
-        return np.array(self.mu_hat0, dtype=np.float64)
-
-    def mu_hat(self, s: FloatArray) -> FloatArray | None:
-        return s
-
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z_t, z_h, e_t, e_h = self._measure(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h)
+        u, _, e_t = self._accel(p, v, s)
         return u, self.kappa * (e_t - s)
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:

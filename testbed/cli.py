@@ -8,7 +8,6 @@ import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
-from types import FrameType
 from typing import Any
 
 from rich.console import Console
@@ -25,6 +24,7 @@ from testbed.errors import (
     InputError,
     InputErrors,
 )
+from testbed.signals import StopOnSignal
 
 err_console = Console(stderr=True, highlight=False)
 out_console = Console(highlight=False)
@@ -36,29 +36,6 @@ def _print_input_error(exc: InputError) -> None:
         err_console.print(f"[bold red]error[/]: {escape(str(e))}", markup=True, soft_wrap=True)
 
 
-class _Stop:
-    """SIGINT/SIGTERM set a flag; the loop stops at its next sample and everything is written."""
-
-    def __init__(self) -> None:
-        self.signal: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def __enter__(self) -> _Stop:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            self._old[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signal is not None:  # a second Ctrl-C: stop now
-            raise KeyboardInterrupt
-        self.signal = signum
-
-    def __call__(self) -> bool:
-        return self.signal is not None
-
-    def __exit__(self, *exc: object) -> None:
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
 
 
 def _progress_factory(duration: float, quiet: bool) -> tuple[Callable[[float, int], None] | None, Callable[[], None]]:
@@ -154,7 +131,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     path = find_scenario(args.scenario)
     scn, _ = load_scenario(path, args.set or [])
     progress, stop_progress = _progress_factory(scn.sim.duration, args.quiet or args.check)
-    with _Stop() as stop:
+    with StopOnSignal() as stop:
         try:
             outcome = run_scenario(
                 args.scenario, overrides=args.set or [], out=args.out, force=args.force,

@@ -95,6 +95,17 @@ if HAVE_NUMBA:
         return (fz != fz0) or (scale < 1.0)
 
     @numba.njit(cache=True, inline="always")
+    def _cancel_drag(f, v, wind, c_d):  # type: ignore[no-untyped-def]
+        """f += c_d |v - w| (v - w): the drag feed-forward (tracking.point_mass.quadratic_drag)."""
+        rx = v[0, 0] - wind[0]
+        ry = v[0, 1] - wind[1]
+        rz = v[0, 2] - wind[2]
+        nr = math.sqrt(rx * rx + ry * ry + rz * rz)
+        f[0] += c_d * nr * rx
+        f[1] += c_d * nr * ry
+        f[2] += c_d * nr * rz
+
+    @numba.njit(cache=True, inline="always")
     def _rotmat(qw, qx, qy, qz, r):  # type: ignore[no-untyped-def]
         nrm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         w, x, y, z = qw / nrm, qx / nrm, qy / nrm, qz / nrm
@@ -153,13 +164,7 @@ if HAVE_NUMBA:
                         f[d] = m_ * a_des[g, d]
                     f[2] += m_ * g_
                     if fp[5] != 0.0:
-                        rx = out_v[0, 0] - wind[0]
-                        ry = out_v[0, 1] - wind[1]
-                        rz = out_v[0, 2] - wind[2]
-                        nr = math.sqrt(rx * rx + ry * ry + rz * rz)
-                        f[0] += fp[4] * nr * rx
-                        f[1] += fp[4] * nr * ry
-                        f[2] += fp[4] * nr * rz
+                        _cancel_drag(f, out_v, wind, fp[4])
                 else:
                     for d in range(3):
                         f[d] = force_all[ic[i, d]] + m_ * (a_des[g, d] - out_a[g, d])
@@ -190,13 +195,7 @@ if HAVE_NUMBA:
                     f[d] = m_ * a_des[g, d]
                 f[2] += m_ * g_
                 if fp[5] != 0.0:
-                    rx = out_v[0, 0] - wind[0]
-                    ry = out_v[0, 1] - wind[1]
-                    rz = out_v[0, 2] - wind[2]
-                    nr = math.sqrt(rx * rx + ry * ry + rz * rz)
-                    f[0] += fp[4] * nr * rx
-                    f[1] += fp[4] * nr * ry
-                    f[2] += fp[4] * nr * rz
+                    _cancel_drag(f, out_v, wind, fp[4])
             else:
                 f_meas = 0.0
                 for j in range(4):

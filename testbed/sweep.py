@@ -43,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, EXIT_OK, EXIT_TERMINATED, InputError, InputErrors
 from testbed.metrics import MetricError, check_metric, lookup, parse_metric_path
 from testbed.scenario import Expectation, Finite, Scenario, _line_of, read_yaml, validation_errors
+from testbed.signals import StopOnSignal
 
 FORMAT = 1  # of sweep.json and rows.jsonl
 MAX_RUNS = 100_000
@@ -1518,27 +1519,6 @@ def print_table(outcome: SweepOutcome, console: Any) -> None:
 # --- the command line ----------------------------------------------------------------------------
 
 
-class _Stop:
-    def __init__(self) -> None:
-        self.signal: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def __enter__(self) -> _Stop:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            self._old[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signal is not None:
-            raise KeyboardInterrupt
-        self.signal = signum
-
-    def __call__(self) -> bool:
-        return self.signal is not None
-
-    def __exit__(self, *exc: object) -> None:
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -1601,7 +1581,7 @@ def _cmd_sweep(args: argparse.Namespace, err: Any) -> int:
             err.print(f"{mark} run {row['index']} ({params}) {row['status']}{wall}{extra}", markup=False,
                       soft_wrap=True)
 
-    with _Stop() as stop:
+    with StopOnSignal() as stop:
         try:
             outcome = run_sweep(args.sweep, out=args.out, engine=args.engine, address=args.address,
                                 workers=args.workers, resume=args.resume, force=args.force, record=args.record,
