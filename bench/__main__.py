@@ -22,6 +22,8 @@ def main() -> None:
     results: dict[str, Any] = {"machine": {"python": platform.python_version(), "processor": platform.machine()},
                                "quick": args.quick}
     console = Console()
+    if not console.is_terminal:  # a log file: wide enough for the tables
+        console = Console(width=150)
     if "ideal" in only:
         from bench.ideal import bench_ideal
 
