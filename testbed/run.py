@@ -99,8 +99,18 @@ def make_plant(built: Built) -> Plant:
 
 
 def default_record_every(scn: Scenario) -> int:
+    """``record.every``, or about 2000 samples per run; on vehicles at most one per guidance tick
+    (nothing the guidance commands changes faster), on a whole number of guidance periods."""
+    if scn.record.every:
+        return scn.record.every
     steps = max(1, round(scn.sim.duration / scn.sim.dt))
-    return scn.record.every or max(1, steps // 2000)
+    every = max(1, steps // 2000)
+    if scn.plant != "ideal":
+        from testbed.vehicles import rates
+
+        _, k_guid = rates(scn, "<scenario>")  # checked when the scenario was built
+        every = max(k_guid, every // k_guid * k_guid)
+    return every
 
 
 def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict[str, Any]:
