@@ -218,6 +218,15 @@ def _args(k: KernelLaw) -> tuple[Any, ...]:
     return (k.code, k.order, k.tails, k.heads, k.d2_head, k.mu, k.c1, k.c2, k.kappa, k.sign, k.A_tail, k.A_head)
 
 
+def fast_rates(law: Law) -> Any:
+    """``law.rates`` evaluated by the compiled kernel (same values), or ``law.rates`` itself when
+    the kernels do not cover the law or numba is absent."""
+    k = kernel_law(law) if HAVE_NUMBA else None
+    if k is None:
+        return law.rates
+    return lambda p, v, s: rates(k, np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(s))
+
+
 def rates(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
     """One evaluation of the kernel law (for tests): (output (n, m), ds/dt)."""
     out = np.empty_like(p)

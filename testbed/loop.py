@@ -57,6 +57,7 @@ class IdealPlant:
                 why = "numba is not installed" if not kernels.HAVE_NUMBA else f"law {law.name} has no compiled form here"
                 raise ValueError(f"sim.backend compiled is not available: {why}")
         self.backend = "compiled" if self.kernel is not None else "numpy"
+        self.law_rates = kernels.fast_rates(law) if self.kernel is not None else law.rates
         self.dt = dt
         self.integrator = integrator
         self.p = np.array(p0, dtype=np.float64)
@@ -231,6 +232,7 @@ def run_loop(
     status = "completed"
     failure: Failure | None = None
     plant_fault: Callable[[], str | None] | None = getattr(plant, "fault", None)  # e.g. MuJoCo's resets
+    rates = getattr(plant, "law_rates", law.rates)  # the compiled form where the plant has one
     start = _time.perf_counter()
     dt = plant.dt
     try:
@@ -241,7 +243,7 @@ def run_loop(
             with np.errstate(all="ignore"):  # one context per sample: entering one costs microseconds
                 plant.advance_to(step)
                 p, v, s = plant.state()
-                u, _ = law.rates(p, v, s)
+                u, _ = rates(p, v, s)
                 z = p[tails] - p[heads]
                 e = np.einsum("ij,ij->i", z, z) - d2
                 V = law.lyapunov(p, v, s)

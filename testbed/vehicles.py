@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from guidance.graph import FloatArray
+from testbed import kernels
 from testbed.build import Built
 from testbed.errors import InputError
 from testbed.loop import IdealPlant
@@ -269,6 +270,7 @@ class VehiclePlant:
             self._rows.append(np.array([kind_agents.index(a) for a in group.agents]))
         self.kinds = self.world.kinds
         self.s = self.law.initial_state()
+        self.law_rates = kernels.fast_rates(self.law) if scn.tracking.backend == "auto" else self.law.rates
         self.noise_rng = built.rng
         self.sensors = scn.sensors
         self.gusts = [(g.start, g.start + g.duration, np.asarray(g.velocity, float)) for g in scn.wind.gusts]
@@ -371,7 +373,7 @@ class VehiclePlant:
         if sens.velocity_noise > 0:
             v = v + self.noise_rng.normal(0.0, sens.velocity_noise, v.shape)
         with np.errstate(all="ignore"):
-            u, ds = self.law.rates(p, v, self.s)
+            u, ds = self.law_rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
         self.command = u
 
