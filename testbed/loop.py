@@ -54,7 +54,8 @@ class IdealPlant:
         if integrator != "adaptive" and backend != "numpy":
             self.kernel = kernels.kernel_law(law) if kernels.HAVE_NUMBA else None
             if backend == "compiled" and self.kernel is None:
-                why = "numba is not installed" if not kernels.HAVE_NUMBA else f"law {law.name} has no compiled form here"
+                why = ("numba is not installed" if not kernels.HAVE_NUMBA
+                       else f"law {law.name} has no compiled form here")
                 raise ValueError(f"sim.backend compiled is not available: {why}")
         self.backend = "compiled" if self.kernel is not None else "numpy"
         self.law_rates = kernels.fast_rates(law) if self.kernel is not None else law.rates

@@ -92,7 +92,8 @@ def vehicle_groups(scn: Scenario, n: int, file: str) -> list[Group]:
                 raise InputError("a group needs at least one agent", file=file, field=f"{field}.agents")
             if (agents >= n).any():
                 bad = int(agents[agents >= n][0]) + 1
-                raise InputError(f"agent {bad} does not exist (the formation has {n})", file=file, field=f"{field}.agents")
+                raise InputError(f"agent {bad} does not exist (the formation has {n})", file=file,
+                                 field=f"{field}.agents")
         for a in agents:
             if owner[a] >= 0:
                 raise InputError(f"agent {a + 1} is already in plant group {owner[a] + 1}", file=file,
@@ -118,13 +119,14 @@ def whole_steps(period: float, dt: float, what: str, file: str, field: str) -> i
     if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
         raise InputError(f"the {what} period {period:g} s is not a whole number of physics steps "
                          f"(sim.dt {dt:g} s gives {k:.6g})", file=file, field=field)
-    return int(round(k))
+    return round(k)
 
 
 def rates(scn: Scenario, file: str) -> tuple[int, int]:
     """(k_track, k_guid) in physics steps, checked to be whole numbers."""
     dt = scn.sim.dt
-    k_track = 1 if scn.tracking.rate is None else whole_steps(1 / scn.tracking.rate, dt, "tracking", file, "tracking.rate")
+    k_track = 1 if scn.tracking.rate is None else whole_steps(1 / scn.tracking.rate, dt, "tracking", file,
+                                                              "tracking.rate")
     k_guid = k_track if scn.guidance.rate is None else whole_steps(1 / scn.guidance.rate, dt, "guidance", file,
                                                                     "guidance.rate")
     if k_guid % k_track:
@@ -291,7 +293,8 @@ class VehiclePlant:
         self._sat_count = np.zeros(n)
         self._ticks = 0
         self._states: dict[str, Any] = {}
-        self._fast = [self._make_fast(group, tracker) for group, tracker in zip(self.groups, self.trackers, strict=True)]
+        self._fast = [self._make_fast(group, tracker)
+                      for group, tracker in zip(self.groups, self.trackers, strict=True)]
         self._fast_calls = self._bind_fast_calls()
         self._kin_index = self._kinematics_index()
         self.twin = IdealPlant(self.law, built.p0, built.v0, self.dt, "rk4", scn.sim.duration)
