@@ -496,9 +496,11 @@ class VehiclePlant:
 
     def fault(self) -> str | None:
         """Why the physics can no longer be trusted: MuJoCo resets the state on a bad qpos/qvel/qacc."""
-        d = self.world.data
-        for name in self._RESET_WARNINGS:
-            w = d.warning[int(getattr(mujoco_warning_enum(), name))]
+        if not hasattr(self, "_reset_warnings"):  # resolved once: the enum lookup costs more than the check
+            enum = mujoco_warning_enum()
+            self._reset_warnings = [(name, self.world.data.warning[int(getattr(enum, name))])
+                                    for name in self._RESET_WARNINGS]
+        for name, w in self._reset_warnings:
             if w.number:
                 return f"MuJoCo reported {name} (the simulation state was reset) {w.number} time(s)"
         return None
