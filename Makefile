@@ -27,6 +27,7 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[bench]'   # RotorPy, for the peer benchmark only
 	$(BIN)/python -m bench
 
 clean:
