@@ -14,9 +14,7 @@ summaries.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -25,6 +23,7 @@ import numpy as np
 import yaml
 
 from testbed.errors import EXIT_INVALID_INPUT, EXIT_OK, InputError
+from testbed.files import atomic_path
 from testbed.viewer import resolve_recording
 
 if TYPE_CHECKING:
@@ -114,15 +113,8 @@ def _natural(name: str) -> tuple[Any, ...]:
 def _save(fig: Any, canvas_cls: Any, path: Path, dpi: int) -> Path:
     """Write the figure atomically (temporary file, then rename)."""
     canvas_cls(fig)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip("."))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,6 +14,7 @@ import yaml
 
 from testbed.build import Built, build
 from testbed.errors import InputError
+from testbed.files import write_atomic
 from testbed.loop import IdealPlant, LoopResult, Observer, Plant, run_loop
 from testbed.metrics import evaluate_expectations, state_block, to_jsonable
 from testbed.scenario import Scenario, load_scenario, resolved_dict
@@ -48,19 +48,6 @@ def shipped_scenarios() -> list[Path]:
 
 def shipped_names() -> list[str]:
     return [str(p.relative_to(SCENARIO_DIR).with_suffix("")) for p in shipped_scenarios()]
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write then rename, so a reader never sees half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def output_dir(name: str, out: str | None, force: bool) -> Path:

@@ -41,6 +41,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, EXIT_OK, EXIT_TERMINATED, InputError, InputErrors
+from testbed.files import atomic_path, write_atomic
 from testbed.metrics import MetricError, check_metric, lookup, parse_metric_path
 from testbed.scenario import Expectation, Finite, Scenario, _line_of, read_yaml, validation_errors
 from testbed.signals import StopOnSignal
@@ -984,7 +985,6 @@ def prepare_out(sweep: Sweep, out: str | None, *, resume: bool, force: bool) -> 
 
 
 def _start(sweep: Sweep, d: Path) -> Path:
-    from testbed.run import write_atomic
 
     (d / "runs").mkdir(parents=True, exist_ok=True)
     meta = {
@@ -1057,7 +1057,6 @@ def _csv_cell(v: Any) -> str:
 
 
 def write_results(sweep: Sweep, d: Path, rows: Mapping[int, Mapping[str, Any]], *, parquet: bool = True) -> list[Path]:
-    from testbed.run import write_atomic
 
     table = table_rows(sweep, rows)
     write_atomic(d / "results.csv", _csv_text(sweep.columns, table))
@@ -1081,14 +1080,8 @@ def _write_parquet(columns: Sequence[str], rows: Sequence[Mapping[str, Any]], pa
         except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, ValueError):
             arrays.append(pa.array([None if v is None else json.dumps(v) for v in values], type=pa.string()))
     table = pa.Table.from_arrays(arrays, names=list(columns))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         pq.write_table(table, tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return True
 
 
@@ -1187,7 +1180,6 @@ def run_sweep(
 
 
 def _write_summary(d: Path, index: int, summary: dict[str, Any]) -> None:
-    from testbed.run import write_atomic
 
     p = d / "runs" / str(index) / "summary.json"
     if not p.is_file():
@@ -1335,15 +1327,8 @@ def make_figure(sweep: Sweep, table: Sequence[Mapping[str, Any]], path: Path) ->
 
         fig.suptitle("\n".join(textwrap.wrap(title, 60 * cols)), fontsize=10)
         FigureCanvasAgg(fig)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, dpi=150)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=150, format="png")
     return path, None
 
 
