@@ -95,6 +95,15 @@ if HAVE_NUMBA:
         return (fz != fz0) or (scale < 1.0)
 
     @numba.njit(cache=True, inline="always")
+    def _inversion_thrust(f, a_des, g, mass, gravity, drag_ff, v, wind, c_d):  # type: ignore[no-untyped-def]
+        """f = m (a_des + g e3) [- drag]: the model-inversion thrust of both vehicles, world N."""
+        for d in range(3):
+            f[d] = mass * a_des[g, d]
+        f[2] += mass * gravity
+        if drag_ff:
+            _cancel_drag(f, v, wind, c_d)
+
+    @numba.njit(cache=True, inline="always")
     def _cancel_drag(f, v, wind, c_d):  # type: ignore[no-untyped-def]
         """f += c_d |v - w| (v - w): the drag feed-forward (tracking.point_mass.quadratic_drag)."""
         rx = v[0, 0] - wind[0]
@@ -160,11 +169,7 @@ if HAVE_NUMBA:
                 out_quat[g, 2] = 0.0
                 out_quat[g, 3] = 0.0
                 if mode == POINT_INVERSION:
-                    for d in range(3):
-                        f[d] = m_ * a_des[g, d]
-                    f[2] += m_ * g_
-                    if fp[5] != 0.0:
-                        _cancel_drag(f, out_v, wind, fp[4])
+                    _inversion_thrust(f, a_des, g, m_, g_, fp[5] != 0.0, out_v, wind, fp[4])
                 else:
                     for d in range(3):
                         f[d] = force_all[ic[i, d]] + m_ * (a_des[g, d] - out_a[g, d])
@@ -191,11 +196,7 @@ if HAVE_NUMBA:
             wz = qvel_all[iv[i, 5]]
             # thrust vector
             if mode == QUAD_GEOMETRIC:
-                for d in range(3):
-                    f[d] = m_ * a_des[g, d]
-                f[2] += m_ * g_
-                if fp[5] != 0.0:
-                    _cancel_drag(f, out_v, wind, fp[4])
+                _inversion_thrust(f, a_des, g, m_, g_, fp[5] != 0.0, out_v, wind, fp[4])
             else:
                 f_meas = 0.0
                 for j in range(4):
