@@ -292,7 +292,6 @@ class VehiclePlant:
         self._max_err = np.zeros(n)
         self._sat_count = np.zeros(n)
         self._ticks = 0
-        self._states: dict[str, Any] = {}
         self._fast = [self._make_fast(group, tracker)
                       for group, tracker in zip(self.groups, self.trackers, strict=True)]
         self._fast_calls = self._bind_fast_calls()
@@ -497,8 +496,9 @@ class VehiclePlant:
     def fault(self) -> str | None:
         """Why the physics can no longer be trusted: MuJoCo resets the state on a bad qpos/qvel/qacc."""
         if not hasattr(self, "_reset_warnings"):  # resolved once: the enum lookup costs more than the check
-            enum = mujoco_warning_enum()
-            self._reset_warnings = [(name, self.world.data.warning[int(getattr(enum, name))])
+            import mujoco
+
+            self._reset_warnings = [(name, self.world.data.warning[int(getattr(mujoco.mjtWarning, name))])
                                     for name in self._RESET_WARNINGS]
         for name, w in self._reset_warnings:
             if w.number:
@@ -527,12 +527,6 @@ class VehiclePlant:
                           "agents": (g.agents + 1).tolist()} for g in self.groups],
             "mujoco_warnings": warnings,
         }
-
-
-def mujoco_warning_enum() -> Any:
-    import mujoco
-
-    return mujoco.mjtWarning
 
 
 def _subset(state: Any, rows: np.ndarray) -> Any:
