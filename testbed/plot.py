@@ -203,16 +203,26 @@ def _final_edges(run: _Run) -> list[tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def fig_speeds(run: _Run, Figure: Any) -> Any | None:
-    per_agent = run.agent_series("speed")
-    summaries = [s for s in run.series("speed") if not s[0].isdigit()]
+def _agent_lines(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str, summary_label: str) -> Any:
+    """A time plot of ``prefix/<i>`` per agent (or its summaries, e.g. ``prefix/max``, for large
+    fleets): (fig, ax, per_agent, summaries), or None when the recording has neither."""
+    per_agent = run.agent_series(prefix)
+    summaries = [s for s in run.series(prefix) if not s[0].isdigit()]
     if not per_agent and not summaries:
         return None
-    fig, ax = _time_axes(Figure, f"{run.name}: speeds", "||v_i||")
+    fig, ax = _time_axes(Figure, f"{run.name}: {title}", ylabel)
     for i, t, v in per_agent:
         ax.plot(t, v, color=run.colors[i - 1], label=f"agent {i}" if len(per_agent) <= 10 else None)
     for name, t, v in summaries:
-        ax.plot(t, v, label=f"{name} over agents")
+        ax.plot(t, v, label=summary_label.format(name=name))
+    return fig, ax, per_agent, summaries
+
+
+def fig_speeds(run: _Run, Figure: Any) -> Any | None:
+    drawn = _agent_lines(run, Figure, "speed", "speeds", "||v_i||", "{name} over agents")
+    if drawn is None:
+        return None
+    fig, ax, per_agent, summaries = drawn
     targets = [float(v[-1]) for _, _, v in run.agent_series("motion/speed_target")]
     for i, _t, v in run.agent_series("motion/speed_target"):
         ax.axhline(float(v[-1]), color=run.colors[i - 1], ls="--", lw=0.8, alpha=0.8)
@@ -312,15 +322,11 @@ def fig_accelerations(run: _Run, Figure: Any) -> Any | None:
 
 
 def fig_gap(run: _Run, Figure: Any) -> Any | None:
-    per_agent = run.agent_series("tracking/gap_to_ideal")
-    summaries = [s for s in run.series("tracking/gap_to_ideal") if not s[0].isdigit()]
-    if not per_agent and not summaries:
+    drawn = _agent_lines(run, Figure, "tracking/gap_to_ideal", "gap to the ideal twin", "||p_i - p_i^ideal||",
+                         "{name}")
+    if drawn is None:
         return None
-    fig, ax = _time_axes(Figure, f"{run.name}: gap to the ideal twin", "||p_i - p_i^ideal||")
-    for i, t, v in per_agent:
-        ax.plot(t, v, color=run.colors[i - 1], label=f"agent {i}" if len(per_agent) <= 10 else None)
-    for name, t, v in summaries:
-        ax.plot(t, v, label=name)
+    fig, ax = drawn[:2]
     ax.legend(loc="best", ncols=2)
     return fig
 
