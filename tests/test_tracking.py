@@ -8,7 +8,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import curve_fit
 
@@ -75,6 +75,7 @@ wrenches = st.tuples(st.floats(0.0, 40.0), st.floats(-5.0, 5.0), st.floats(-5.0,
 
 @settings(max_examples=300, deadline=None)
 @given(w=wrenches)
+@example(w=(1.0, 1e-12, 1e-12, 0.0))  # a moment below the resolution of the recovered scale (CI, stop 7)
 def test_mix_saturation_keeps_collective_then_roll_pitch_direction(w: tuple[float, float, float, float]) -> None:
     p = QuadrotorParams()
     wrench = np.array([w])
@@ -101,12 +102,16 @@ def test_mix_saturation_keeps_collective_then_roll_pitch_direction(w: tuple[floa
     def infeasible(x: np.ndarray) -> bool:
         return bool(np.any(x < 0.0) or np.any(x > p.max_rotor_thrust))
 
-    s_rp = np.linalg.norm(m_out) / np.linalg.norm(m_cmd) if np.linalg.norm(m_cmd) > 1e-12 else 1.0
+    # A scale recovered from the output moment carries a rounding error of about eps * f / |M|
+    # (thrusts near f/4 are summed into a moment of size |M|), so it is only checked where that
+    # error is far below the 1e-6 resolution of the optimality check.
+    resolvable = 1e-6 * max(1.0, collective)
+    s_rp = np.linalg.norm(m_out) / np.linalg.norm(m_cmd) if np.linalg.norm(m_cmd) > resolvable else 1.0
     d_rp = b[:, 1:3] @ m_cmd
     assert feasible(base + s_rp * d_rp)
     if s_rp < 1.0 - 1e-6:
         assert infeasible(base + (s_rp + 1e-6) * d_rp)
-    s_yaw = out[3] / w[3] if abs(w[3]) > 1e-12 else 1.0
+    s_yaw = out[3] / w[3] if abs(w[3]) > resolvable else 1.0
     if s_yaw < 1.0 - 1e-6:
         assert infeasible(base + s_rp * d_rp + (s_yaw + 1e-6) * w[3] * b[:, 3])
     if not sat[0]:
