@@ -103,16 +103,16 @@ def test_mix_saturation_keeps_collective_then_roll_pitch_direction(w: tuple[floa
         return bool(np.any(x < 0.0) or np.any(x > p.max_rotor_thrust))
 
     # A scale recovered from the output moment carries a rounding error of about eps * f / |M|
-    # (thrusts near f/4 are summed into a moment of size |M|), so it is only checked where that
-    # error is far below the 1e-6 resolution of the optimality check.
+    # (thrusts near f/4 are summed into a moment of size |M|), so its optimality is only checked
+    # where that error is far below the 1e-6 step of the check.
     resolvable = 1e-6 * max(1.0, collective)
-    s_rp = np.linalg.norm(m_out) / np.linalg.norm(m_cmd) if np.linalg.norm(m_cmd) > resolvable else 1.0
+    s_rp = np.linalg.norm(m_out) / np.linalg.norm(m_cmd) if np.linalg.norm(m_cmd) > 1e-12 else 1.0
     d_rp = b[:, 1:3] @ m_cmd
     assert feasible(base + s_rp * d_rp)
-    if s_rp < 1.0 - 1e-6:
+    if s_rp < 1.0 - 1e-6 and np.linalg.norm(m_cmd) > resolvable:
         assert infeasible(base + (s_rp + 1e-6) * d_rp)
-    s_yaw = out[3] / w[3] if abs(w[3]) > resolvable else 1.0
-    if s_yaw < 1.0 - 1e-6:
+    s_yaw = out[3] / w[3] if abs(w[3]) > 1e-12 else 1.0
+    if s_yaw < 1.0 - 1e-6 and abs(w[3]) > resolvable:
         assert infeasible(base + s_rp * d_rp + (s_yaw + 1e-6) * w[3] * b[:, 3])
     if not sat[0]:
         np.testing.assert_allclose(out, w, atol=1e-9)
