@@ -24,7 +24,9 @@ def test_signal_stops_the_run_and_keeps_its_results(tmp_path: Path, sig: signal.
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     deadline = time.monotonic() + 60
-    while not (out / "scenario.yaml").exists() and time.monotonic() < deadline:  # the run has started
+    # the recording is opened just before the loop starts (after rerun is imported, which can take
+    # seconds on a cold machine); then give the loop time to record something
+    while not (out / "recording.rrd").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     time.sleep(2.0)
     proc.send_signal(sig)
