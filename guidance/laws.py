@@ -125,6 +125,7 @@ class _EdgeLaw:
     _S2: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
     _d2_head: FloatArray = field(init=False, repr=False)
     _mu: FloatArray = field(init=False, repr=False)
+    _mismatched: bool = field(init=False, repr=False, default=False)  # any mu_k != 0 (asked at every sample)
 
     def __post_init__(self) -> None:
         g = self.formation.graph
@@ -133,6 +134,7 @@ class _EdgeLaw:
         object.__setattr__(self, "_S2", _matrix_op(g.S2))
         object.__setattr__(self, "_d2_head", self.formation.d2_head)
         object.__setattr__(self, "_mu", self.formation.mismatch.copy())
+        object.__setattr__(self, "_mismatched", bool(np.any(self._mu != 0)))
         if self.range_bias is not None:
             b = np.array(self.range_bias, dtype=np.float64)
             if b.shape != (g.n,):
@@ -193,7 +195,7 @@ class GradientLaw(_EdgeLaw):
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         """φ = ½||v||² + c2/4 ||e||² (eq. phi); no Lyapunov function with mismatches."""
-        if np.any(self._mu != 0):
+        if self._mismatched:
             return float("nan")
         _, e = self._edges(p)
         return self._energy(v, e)
@@ -391,7 +393,7 @@ class FirstOrderGradientLaw(_EdgeLaw):
         return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
-        if np.any(self._mu != 0):
+        if self._mismatched:
             return float("nan")
         _, e = self._edges(p)
         return 0.25 * self.c2 * float(np.sum(e * e))

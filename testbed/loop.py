@@ -8,6 +8,7 @@ row and a run that stops early has already handed over everything up to its last
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -150,12 +151,12 @@ class LoopResult:
 
 
 def _check(p: FloatArray, v: FloatArray, s: FloatArray, max_speed: float, t: float) -> Failure | None:
-    speeds = np.sqrt(np.einsum("ij,ij->i", v, v))
-    # the common case in few numpy calls: finite speeds mean finite velocities (and no overflow)
-    if np.isfinite(p).all() and np.isfinite(speeds).all() and (not s.size or np.isfinite(s).all()):
-        i = int(np.argmax(speeds))
-        if speeds[i] > max_speed:
-            return Failure(t, i + 1, f"agent {i + 1} reached speed {speeds[i]:.6g} > sim.max_speed {max_speed:g}")
+    """Why the state (p, v (n, m), s) at time t is unusable, or None: ``_check_all`` with the
+    common case in four numpy reductions (this runs at every sample)."""
+    # a NaN or inf anywhere makes the sum non-finite (the largest squared speed carries v's), so
+    # anything unusual, also a finite sum that overflows, takes the full check
+    v2 = float(np.einsum("ij,ij->i", v, v).max(initial=0.0))
+    if math.isfinite(float(p.sum()) + float(s.sum()) + v2) and v2 <= max_speed * max_speed:
         return None
     return _check_all(p, v, s, max_speed, t)
 

@@ -325,6 +325,9 @@ class VehiclePlant:
         more than the kernel itself for small fleets."""
         if not self._fast or any(f is None for f in self._fast):
             return None
+        from testbed.fast_tracking import _tick
+
+        self._tick_kernel = _tick  # resolved once: an import statement per tick costs a microsecond
         d = self.world.data
         post = (self.accel_desired, self.a_meas, self.quat, self.saturated, self._sq_err, self._max_err,
                 self._sat_count)
@@ -393,11 +396,9 @@ class VehiclePlant:
         if self.gusts:
             self._update_wind()
         if self._fast_calls is not None:  # every group compiled: the kernels with their bound arguments
-            from testbed.fast_tracking import _tick
-
-            command = self.command
+            command, tick_kernel = self.command, self._tick_kernel
             for pre, post in self._fast_calls:
-                _tick(*pre, command, *post)
+                tick_kernel(*pre, command, *post)
             self._ticks += 1
             return
         from testbed.fast_tracking import tick
