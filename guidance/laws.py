@@ -107,6 +107,10 @@ class Law(Protocol):
         """The paper's Lyapunov function for this law, NaN where it gives none."""
         ...
 
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+        """``lyapunov`` at K samples at once: p, v (K, n, m), s (K, state_size) -> (K,)."""
+        ...
+
     def mu_hat(self, s: FloatArray) -> FloatArray | None:
         """The estimates of the mismatches (E,), None for laws without an estimator."""
         ...
@@ -178,8 +182,26 @@ class _EdgeLaw:
         out: FloatArray = self._S1 @ (z_t * e_t[:, None]) + self._S2 @ (z_h * e_h[:, None])
         return out
 
-    def _energy(self, v: FloatArray, e: FloatArray) -> float:
-        return 0.5 * float(np.sum(v * v)) + 0.25 * self.c2 * float(np.sum(e * e))
+    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+        """The paper's Lyapunov function at one state, NaN where it gives none (``lyapunov_samples``)."""
+        return float(self.lyapunov_samples(p[None], v[None], s[None])[0])
+
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+        raise NotImplementedError
+
+    def _edges_samples(self, p: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``_edges`` at K samples: p (K, n, m) -> z (K, E, m), e (K, E)."""
+        g = self.formation.graph
+        z = p[:, g.tails] - p[:, g.heads]
+        return z, np.einsum("kij,kij->ki", z, z) - self._d2_head
+
+    def _energy(self, v: FloatArray, e: FloatArray) -> FloatArray:
+        """½||v||² + c2/4 ||e||² per sample: v (K, n, m), e (K, E) -> (K,)."""
+        out: FloatArray = 0.5 * np.einsum("kij,kij->k", v, v) + 0.25 * self.c2 * np.einsum("ki,ki->k", e, e)
+        return out
+
+    def _no_function(self, p: FloatArray) -> FloatArray:
+        return np.full(p.shape[0], np.nan)
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,11 +215,11 @@ class GradientLaw(_EdgeLaw):
         z_t, z_h, e_t, e_h = self._measure(p)
         return -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """φ = ½||v||² + c2/4 ||e||² (eq. phi); no Lyapunov function with mismatches."""
         if self._mismatched:
-            return float("nan")
-        _, e = self._edges(p)
+            return self._no_function(p)
+        _, e = self._edges_samples(p)
         return self._energy(v, e)
 
 
@@ -242,11 +264,12 @@ class VelocityEstimatorLaw(_EstimatorLaw):
         v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
         return u, self.sign * np.einsum("ij,ij->i", z_t, v_tail)
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||², with dV/dt = -c1 ||v||²."""
-        _, e = self._edges(p)
+        _, e = self._edges_samples(p)
         xi = self._mu - s
-        return self._energy(v, e) + 0.5 * self.c2 * float(np.sum(xi * xi))
+        out: FloatArray = self._energy(v, e) + 0.5 * self.c2 * np.einsum("ki,ki->k", xi, xi)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -278,7 +301,7 @@ class GainEstimatorLaw(_EstimatorLaw):
         u, _, e_t = self._accel(p, v, s)
         return u, self.kappa * (e_t - s)
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """eq. (Vh2): [v; e]ᵀ P [v; e] + ½||h||², h = e + mu - mu_hat, Fᵀ P + P F = -2I.
 
         A local Lyapunov function (from the linearisation): NaN without Assumption 1 or for
@@ -288,14 +311,16 @@ class GainEstimatorLaw(_EstimatorLaw):
         does not depend on the world frame.
         """
         if self._P is None:
-            return float("nan")
-        _, e = self._edges(p)
+            return self._no_function(p)
+        _, e = self._edges_samples(p)
         shape = self.formation.shape
-        U, _, Vt = np.linalg.svd((p - p.mean(axis=0)).T @ (shape - shape.mean(axis=0)))
+        U, _, Vt = np.linalg.svd(np.einsum("kni,nj->kij", p - p.mean(axis=1, keepdims=True),
+                                           shape - shape.mean(axis=0)))
         v_body = v @ (U @ Vt)  # p_i - p_c ≈ Q (p*_i - p*_c) with Q = U Vt, v_body_i = Qᵀ v_i
-        x = np.concatenate([v_body.ravel(), e])
+        x = np.concatenate([v_body.reshape(p.shape[0], -1), e], axis=1)
         h = e + self._mu - s
-        return float(x @ self._P @ x) + 0.5 * float(h @ h)
+        out: FloatArray = np.einsum("ki,ij,kj->k", x, self._P, x) + 0.5 * np.einsum("ki,ki->k", h, h)
+        return out
 
 
 _Op = FloatArray | scipy.sparse.csr_array
@@ -320,6 +345,14 @@ def _motion_parts(graph: Graph, A: FloatArray, split: bool) -> _MotionParts:
     if np.any(A - at_tail - at_head != 0):
         raise ValueError("a range bias needs a distributed motion matrix (entries only on each agent's own edges)")
     return _MotionParts(None, _matrix_op(at_tail), _matrix_op(at_head))
+
+
+def _per_sample(op: _Op, z: FloatArray) -> FloatArray:
+    """op @ z[k] for every sample k: op (n, E) dense or CSR, z (K, E, m) -> (K, n, m), one product."""
+    K, E, m = z.shape
+    flat = op @ np.ascontiguousarray(z.transpose(1, 0, 2)).reshape(E, K * m)
+    out: FloatArray = np.asarray(flat).reshape(-1, K, m).transpose(1, 0, 2)
+    return out
 
 
 def _motion_term(parts: _MotionParts, z_t: FloatArray, z_h: FloatArray) -> FloatArray:
@@ -374,11 +407,10 @@ class MotionLaw(_EdgeLaw):
         u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h)
         return u, s[:0]
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """eq. (Vmot) with epsilon = 0: c2/4 ||e||² + ½||e_v||², e_v = v - Ā_v z."""
-        z, e = self._edges(p)
-        ev = v - self._Av_op @ z
-        return self._energy(ev, e)
+        z, e = self._edges_samples(p)
+        return self._energy(v - _per_sample(self._Av_op, z), e)
 
 
 @dataclass(frozen=True, eq=False)
@@ -392,11 +424,13 @@ class FirstOrderGradientLaw(_EdgeLaw):
         z_t, z_h, e_t, e_h = self._measure(p)
         return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+        """c2/4 ||e||²; no Lyapunov function with mismatches."""
         if self._mismatched:
-            return float("nan")
-        _, e = self._edges(p)
-        return 0.25 * self.c2 * float(np.sum(e * e))
+            return self._no_function(p)
+        _, e = self._edges_samples(p)
+        out: FloatArray = 0.25 * self.c2 * np.einsum("ki,ki->k", e, e)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -419,9 +453,11 @@ class FirstOrderMotionLaw(_EdgeLaw):
         z_t, z_h, e_t, e_h = self._measure(p)
         return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h), s[:0]
 
-    def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
-        _, e = self._edges(p)
-        return 0.25 * self.c2 * float(np.sum(e * e))
+    def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+        """c2/4 ||e||² (the shape part: the motion term has no energy of its own)."""
+        _, e = self._edges_samples(p)
+        out: FloatArray = 0.25 * self.c2 * np.einsum("ki,ki->k", e, e)
+        return out
 
 
 LAW_NAMES = ("gradient", "estimator-velocity", "estimator-gain", "motion", "first-order-gradient", "first-order-motion")

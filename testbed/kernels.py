@@ -195,6 +195,12 @@ if HAVE_NUMBA:
                         v[i, d] = vt[i, d]
 
     @numba.njit(cache=True)
+    def _rates_samples(p, v, s, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah, out):  # type: ignore[no-untyped-def]
+        ds = np.empty(s.shape[1])
+        for k in range(p.shape[0]):
+            _rates(p[k], v[k], s[k], k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah, out[k], ds)
+
+    @numba.njit(cache=True)
     def _semi_implicit(p, v, s, dt, nsteps, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah):  # type: ignore[no-untyped-def]
         n, m = p.shape
         ns = s.shape[0]
@@ -218,13 +224,41 @@ def _args(k: KernelLaw) -> tuple[Any, ...]:
     return (k.code, k.order, k.tails, k.heads, k.d2_head, k.mu, k.c1, k.c2, k.kappa, k.sign, k.A_tail, k.A_head)
 
 
+@dataclass(frozen=True, eq=False)
+class FastRates:
+    """``law.rates`` evaluated by the compiled kernel (same values); ``samples`` gives the
+    outputs at K states at once, p, v (K, n, m), s (K, state_size) -> (K, n, m), in one call."""
+
+    kernel: KernelLaw
+
+    def __call__(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return rates(self.kernel, np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(s))
+
+    def samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+        p, v, s = np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(s)
+        out = np.empty_like(p)
+        _rates_samples(p, v, s, *_args(self.kernel), out)
+        return out
+
+
 def fast_rates(law: Law) -> Any:
-    """``law.rates`` evaluated by the compiled kernel (same values), or ``law.rates`` itself when
-    the kernels do not cover the law or numba is absent."""
+    """A ``FastRates`` of the law, or ``law.rates`` itself when the kernels do not cover the law
+    or numba is absent."""
     k = kernel_law(law) if HAVE_NUMBA else None
     if k is None:
         return law.rates
-    return lambda p, v, s: rates(k, np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(s))
+    return FastRates(k)
+
+
+def output_samples(rates_fn: Any, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
+    """The law's output (K, n, m) at K states: one compiled call where ``rates_fn`` is a
+    ``FastRates``, else ``rates_fn`` (a law's ``rates``) state by state."""
+    if isinstance(rates_fn, FastRates):
+        return rates_fn.samples(p, v, s)
+    out = np.empty_like(p)
+    for k in range(p.shape[0]):
+        out[k] = rates_fn(p[k], v[k], s[k])[0]
+    return out
 
 
 def rates(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:

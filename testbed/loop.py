@@ -195,38 +195,49 @@ def run_loop(
     law = plant.law
     formation = law.formation
     n, m = formation.n, formation.dimension
-    E = formation.graph.num_edges
+    state_size = law.state_size
     has_est = law.mu_hat(law.initial_state()) is not None
     sample_steps = list(range(0, total_steps + 1, record_every))
     if sample_steps[-1] != total_steps:
         sample_steps.append(total_steps)
+    # Per sample only the state is copied and checked; what derives from it (the law's output,
+    # the squared errors, the Lyapunov function) is computed per block, vectorised over samples.
     cap = block_samples
     buf_t = np.empty(cap)
     buf_p = np.empty((cap, n, m))
     buf_v = np.empty((cap, n, m))
-    buf_u = np.empty((cap, n, m))
-    buf_mu = np.empty((cap, E)) if has_est else None
-    buf_V = np.empty(cap)
-    buf_e = np.empty((cap, E))
+    buf_s = np.empty((cap, state_size))
     buf_x: dict[str, FloatArray] = {}
-    all_t: list[float] = []
-    all_e: list[float] = []
+    all_t: list[FloatArray] = []
+    all_e: list[FloatArray] = []
     fill = 0
     d2 = formation.d2_head
     tails, heads = formation.graph.tails, formation.graph.heads
     max_error_norm = 0.0
     checkpoint: tuple[float, FloatArray, FloatArray] | None = None
     checkpoint_step = sample_steps[min(len(sample_steps) - 1, round(0.9 * (len(sample_steps) - 1)))]
+    checkpoint_at: int | None = None  # its index in the block being filled
+    rates = getattr(plant, "law_rates", law.rates)  # the compiled form where the plant has one
+    from testbed.kernels import output_samples  # numba loads with the kernels: only when a run starts
 
     def flush() -> None:
-        nonlocal fill
+        nonlocal fill, max_error_norm, checkpoint, checkpoint_at
         if fill == 0:
             return
-        block = Block(
-            buf_t[:fill].copy(), buf_p[:fill].copy(), buf_v[:fill].copy(), buf_u[:fill].copy(),
-            None if buf_mu is None else buf_mu[:fill].copy(), buf_V[:fill].copy(), buf_e[:fill].copy(),
-            {k: a[:fill].copy() for k, a in buf_x.items()},
-        )
+        t, p, v, s = buf_t[:fill].copy(), buf_p[:fill].copy(), buf_v[:fill].copy(), buf_s[:fill].copy()
+        with np.errstate(all="ignore"):
+            z = p[:, tails] - p[:, heads]
+            e = np.einsum("kij,kij->ki", z, z) - d2
+            u = output_samples(rates, p, v, s)
+            V = law.lyapunov_samples(p, v, s)
+        all_t.append(t)
+        all_e.append(np.abs(e).max(axis=1, initial=0.0))
+        max_error_norm = max(max_error_norm, float(np.sqrt(np.einsum("ki,ki->k", e, e)).max(initial=0.0)))
+        if checkpoint_at is not None:
+            vc = v[checkpoint_at]
+            checkpoint = (float(t[checkpoint_at]), np.sqrt(np.einsum("ij,ij->i", vc, vc)), e[checkpoint_at].copy())
+            checkpoint_at = None
+        block = Block(t, p, v, u, s if has_est else None, V, e, {k: a[:fill].copy() for k, a in buf_x.items()})
         fill = 0
         for obs in observers:
             obs.on_block(block)
@@ -234,7 +245,6 @@ def run_loop(
     status = "completed"
     failure: Failure | None = None
     plant_fault: Callable[[], str | None] | None = getattr(plant, "fault", None)  # e.g. MuJoCo's resets
-    rates = getattr(plant, "law_rates", law.rates)  # the compiled form where the plant has one
     start = _time.perf_counter()
     dt = plant.dt
     try:
@@ -244,11 +254,7 @@ def run_loop(
                 break
             with np.errstate(all="ignore"):  # one context per sample: entering one costs microseconds
                 plant.advance_to(step)
-                p, v, s = plant.state()
-                u, _ = rates(p, v, s)
-                z = p[tails] - p[heads]
-                e = np.einsum("ij,ij->i", z, z) - d2
-                V = law.lyapunov(p, v, s)
+            p, v, s = plant.state()
             t = step * dt
             failure = _check(p, v, s, max_speed, t)
             if failure is None and plant_fault is not None:
@@ -258,21 +264,14 @@ def run_loop(
             buf_t[fill] = t
             buf_p[fill] = p
             buf_v[fill] = v
-            buf_u[fill] = u
-            if buf_mu is not None:
-                buf_mu[fill] = s
-            buf_V[fill] = V
-            buf_e[fill] = e
+            buf_s[fill] = s
             for key, arr in plant.extras().items():
                 if key not in buf_x:
                     buf_x[key] = np.empty((cap, *np.shape(arr)))
                 buf_x[key][fill] = arr
-            fill += 1
-            all_t.append(t)
-            all_e.append(float(np.abs(e).max(initial=0.0)))
-            max_error_norm = max(max_error_norm, float(np.sqrt(e @ e)))
             if step == checkpoint_step:
-                checkpoint = (t, np.sqrt(np.einsum("ij,ij->i", v, v)), e.copy())
+                checkpoint_at = fill
+            fill += 1
             if failure is not None:
                 status = "diverged"
                 break
@@ -285,7 +284,9 @@ def run_loop(
     finally:
         flush()
     wall = _time.perf_counter() - start
+    times = np.concatenate(all_t) if all_t else np.zeros(0)
+    max_abs_e = np.concatenate(all_e) if all_e else np.zeros(0)
     return LoopResult(
-        status, plant.steps, plant.steps * dt, wall, np.asarray(all_t), np.asarray(all_e), failure, len(all_t),
+        status, plant.steps, plant.steps * dt, wall, times, max_abs_e, failure, int(times.shape[0]),
         max_error_norm, checkpoint,
     )

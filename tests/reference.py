@@ -329,3 +329,40 @@ def biased_u(
             u[t] += A[t, k] * zt
             u[h] += A[h, k] * zh
     return u
+
+
+def lyapunov(variant: str, B: Array, p: Array, v: Array, s: Array, d2: Array, mismatch: Array, c2: float,
+             A_v: Array | None = None, P: Array | None = None, shape: Array | None = None) -> float:
+    """The paper's Lyapunov functions, written out from z = B̄ᵀ p edge by edge (NaN where none).
+
+    gradient (eq. phi, mismatch 0), estimator-velocity (eq. Vdest), estimator-gain (eq. Vh2 with
+    the given P, v in the best-aligned frame of ``shape`` by scipy's orthogonal Procrustes),
+    motion (eq. Vmot, epsilon 0), first-order gradient and motion (c2/4 ||e||²).
+    """
+    import scipy.linalg
+
+    m = p.shape[1]
+    z = z_of(B, p)
+    e = errors(z, d2, m)
+    shape_energy = c2 / 4 * float(e @ e)
+    if variant in ("gradient", "first-order-gradient") and np.any(mismatch != 0):
+        return float("nan")
+    if variant == "gradient":
+        return 0.5 * float(np.sum(v * v)) + shape_energy
+    if variant in ("first-order-gradient", "first-order-motion"):
+        return shape_energy
+    if variant == "estimator-velocity":
+        xi = mismatch - s
+        return 0.5 * float(np.sum(v * v)) + shape_energy + c2 / 2 * float(xi @ xi)
+    if variant == "estimator-gain":
+        if P is None or shape is None:
+            return float("nan")
+        R, _ = scipy.linalg.orthogonal_procrustes(p - p.mean(axis=0), shape - shape.mean(axis=0))
+        x = np.concatenate([stacked(v @ R), e])
+        h = e + mismatch - s
+        return float(x @ P @ x) + 0.5 * float(h @ h)
+    if variant.startswith("motion"):
+        assert A_v is not None
+        ev = stacked(v) - bar(A_v, m) @ z
+        return 0.5 * float(ev @ ev) + shape_energy
+    raise AssertionError(variant)

@@ -186,6 +186,65 @@ def test_laws_equal_reference_large_sparse(variant: str, m: int) -> None:
     assert_rates_close(S.law.rates(S.p, S.v, S.s), reference_rates(S), rtol=1e-9)
 
 
+def reference_lyapunov(S: Setup, p: Array, v: Array, s: Array) -> float:
+    B = ref.incidence(S.graph.n, S.graph.edges)
+    A_v = ref.motion_matrix(B, S.params.mu, S.params.mu_tilde)
+    P = getattr(S.law, "_P", None)
+    return ref.lyapunov(S.variant, B, p, v, s, ref.squared_distances(B, S.shape), S.mu, S.c2, A_v, P, S.shape)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize(("m", "n"), [(2, 5), (3, 6), (2, 300), (3, 300)])
+@pytest.mark.parametrize("mismatched", [False, True])
+def test_lyapunov_samples_equal_the_reference_sample_by_sample(variant: str, m: int, n: int, mismatched: bool) -> None:
+    """K states at once (the loop evaluates a block of samples in one call) against the slow
+    reference at each: samples must not mix, and sparse (n = 300) products agree with dense."""
+    rng = np.random.default_rng(n + 10 * m)
+    shape, graph = framework(m, n, rng, side=3.0)
+    S = setup(variant, shape, graph, rng)
+    if not mismatched:
+        S = setup(variant, shape, graph, rng)
+        S.mu[:] = 0.0
+        S.law = make_law(variant, shape, graph, S.mu, S.c1, S.c2, S.kappa, S.params)
+    K = 5
+    Q = [np.linalg.qr(rng.normal(size=(m, m)))[0] for _ in range(K)]
+    P = np.stack([S.p @ q.T + rng.normal(0, 0.1, (n, m)) for q in Q])
+    V = S.v + rng.normal(0, 0.5, (K, n, m))
+    Sx = S.s + rng.normal(0, 0.5, (K, S.s.size))
+    got = S.law.lyapunov_samples(P, V, Sx)
+    assert got.shape == (K,)
+    want = np.array([reference_lyapunov(S, P[k], V[k], Sx[k]) for k in range(K)])
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
+    np.testing.assert_allclose(got[~np.isnan(got)], want[~np.isnan(want)], rtol=1e-9)
+    assert S.law.lyapunov(P[2], V[2], Sx[2]) == pytest.approx(got[2], rel=1e-12, nan_ok=True)
+    if variant == "estimator-gain":  # a local function: only with Assumption 1, for small formations
+        defined = S.law._P is not None
+    else:  # the gradient laws have none with mismatches
+        defined = not (mismatched and variant in ("gradient", "first-order-gradient"))
+    assert np.isfinite(got).all() == defined
+
+
+def test_gain_estimator_lyapunov_samples_on_the_reversed_hexagon() -> None:
+    """Where Theorem est2's P exists (Assumption 1 holds), K samples at once against the reference."""
+    hexagon = shapes.paper_hexagon(50)
+    graph = hexagon.graph.reversed()
+    law = GainEstimatorLaw(Formation(graph, hexagon.points, PAPER_MU_HEX), c1=1.0, c2=1.0)
+    assert law._P is not None
+    rng = np.random.default_rng(4)
+    K = 6
+    P = np.stack([hexagon.points @ np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]).T
+                  + rng.normal(0, 1.0, (6, 2)) + rng.normal(0, 40, 2) for a in rng.uniform(0, 6.3, K)])
+    V = rng.normal(0, 1.0, (K, 6, 2))
+    Sx = PAPER_MU_HEX + rng.normal(0, 0.5, (K, graph.num_edges))
+    got = law.lyapunov_samples(P, V, Sx)
+    B = ref.incidence(graph.n, graph.edges)
+    d2 = ref.squared_distances(B, hexagon.points)
+    want = [ref.lyapunov("estimator-gain", B, P[k], V[k], Sx[k], d2, PAPER_MU_HEX, 1.0, P=law._P,
+                         shape=hexagon.points) for k in range(K)]
+    np.testing.assert_allclose(got, want, rtol=1e-10)
+    assert np.all(got > 0)
+
+
 def test_small_laws_use_dense_products() -> None:
     rng = np.random.default_rng(1)
     shape, graph = framework(2, 6, rng)

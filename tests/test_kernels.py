@@ -59,6 +59,24 @@ def test_kernel_rates_equal_the_laws(dim: int, n: int, seed: int) -> None:
         np.testing.assert_allclose(r, r_ref, rtol=1e-12, atol=1e-12, err_msg=law.name)
 
 
+@pytest.mark.parametrize(("dim", "n", "seed"), CASES)
+def test_output_samples_equal_the_laws_state_by_state(dim: int, n: int, seed: int) -> None:
+    """The loop's per-block outputs: K states in one compiled call, and the numpy fallback, against
+    ``law.rates`` at each state (samples must not mix)."""
+    rng = np.random.default_rng(seed + 200)
+    K = 4
+    for law in _laws(dim, n, seed):
+        fast = kernels.fast_rates(law)
+        assert isinstance(fast, kernels.FastRates), law.name
+        p = law.formation.shape + rng.normal(0, 0.1, (K, *law.formation.shape.shape))
+        v = rng.normal(0, 0.3, p.shape)
+        s = law.initial_state() + rng.normal(0, 0.1, (K, law.state_size))
+        want = np.stack([law.rates(p[k], v[k], s[k])[0] for k in range(K)])
+        np.testing.assert_allclose(kernels.output_samples(fast, p, v, s), want, rtol=1e-12, atol=1e-12,
+                                   err_msg=law.name)
+        np.testing.assert_array_equal(kernels.output_samples(law.rates, p, v, s), want)
+
+
 @pytest.mark.parametrize(("dim", "n", "seed"), CASES[:4])
 @pytest.mark.parametrize("integrator", ["rk4", "semi-implicit"])
 def test_kernel_integrators_equal_the_numpy_ones(dim: int, n: int, seed: int, integrator: str) -> None:
