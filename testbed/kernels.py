@@ -9,7 +9,7 @@ the numpy integrators (same results, slower).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -51,6 +51,12 @@ class KernelLaw:
     sign: float
     A_tail: FloatArray  # (E,) coefficient of z_k in the tail's output (motion laws), else zeros
     A_head: FloatArray  # (E,) coefficient of z_k in the head's output
+    args: tuple[Any, ...] = field(init=False, repr=False)  # the kernels' law arguments, in order
+
+    def __post_init__(self) -> None:
+        # built once: a tuple of twelve attributes per call costs about a microsecond
+        object.__setattr__(self, "args", (self.code, self.order, self.tails, self.heads, self.d2_head, self.mu,
+                                          self.c1, self.c2, self.kappa, self.sign, self.A_tail, self.A_head))
 
 
 def kernel_law(law: Law) -> KernelLaw | None:
@@ -220,10 +226,6 @@ if HAVE_NUMBA:
                 s[j] += dt * r[j]
 
 
-def _args(k: KernelLaw) -> tuple[Any, ...]:
-    return (k.code, k.order, k.tails, k.heads, k.d2_head, k.mu, k.c1, k.c2, k.kappa, k.sign, k.A_tail, k.A_head)
-
-
 @dataclass(frozen=True, eq=False)
 class FastRates:
     """``law.rates`` evaluated by the compiled kernel (same values); ``samples`` gives the
@@ -237,7 +239,7 @@ class FastRates:
     def samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         p, v, s = np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(s)
         out = np.empty_like(p)
-        _rates_samples(p, v, s, *_args(self.kernel), out)
+        _rates_samples(p, v, s, *self.kernel.args, out)
         return out
 
 
@@ -265,14 +267,14 @@ def rates(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[Fl
     """One evaluation of the kernel law (for tests): (output (n, m), ds/dt)."""
     out = np.empty_like(p)
     ds = np.zeros_like(s)
-    _rates(p, v, s, *_args(k), out, ds)
+    _rates(p, v, s, *k.args, out, ds)
     return out, ds
 
 
 def rk4(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray, dt: float, nsteps: int) -> None:
     """``nsteps`` RK4 steps in place (p, v, s contiguous float64)."""
-    _rk4(p, v, s, dt, nsteps, *_args(k))
+    _rk4(p, v, s, dt, nsteps, *k.args)
 
 
 def semi_implicit(k: KernelLaw, p: FloatArray, v: FloatArray, s: FloatArray, dt: float, nsteps: int) -> None:
-    _semi_implicit(p, v, s, dt, nsteps, *_args(k))
+    _semi_implicit(p, v, s, dt, nsteps, *k.args)

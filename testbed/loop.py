@@ -60,6 +60,9 @@ class IdealPlant:
                 raise ValueError(f"sim.backend compiled is not available: {why}")
         self.backend = "compiled" if self.kernel is not None else "numpy"
         self.law_rates = kernels.fast_rates(law) if self.kernel is not None else law.rates
+        # the compiled steps, resolved once (the twin of a vehicle run calls this every guidance period)
+        self._step_kernel = (None if self.kernel is None
+                             else kernels._rk4 if integrator == "rk4" else kernels._semi_implicit)
         self.dt = dt
         self.integrator = integrator
         self.p = np.array(p0, dtype=np.float64)
@@ -82,11 +85,8 @@ class IdealPlant:
         if self._adaptive is not None:
             self._adaptive.advance_to(step * self.dt, self.p, self.v, self.s)
             self.solver_steps = self._adaptive.steps
-        elif self.kernel is not None:
-            from testbed import kernels
-
-            step_fn = kernels.rk4 if self.integrator == "rk4" else kernels.semi_implicit
-            step_fn(self.kernel, self.p, self.v, self.s, self.dt, k)
+        elif self._step_kernel is not None:
+            self._step_kernel(self.p, self.v, self.s, self.dt, k, *self.kernel.args)
             self.solver_steps += k
         elif self.integrator == "rk4":
             rk4_steps(self.law, self.p, self.v, self.s, self.dt, k)
