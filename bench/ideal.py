@@ -55,7 +55,7 @@ def bench_ideal(sizes: tuple[int, ...] = (4, 10, 100, 1000), quick: bool = False
         f = Formation(g, p0, rng.normal(0, 0.01, g.num_edges))
         law = VelocityEstimatorLaw(f)
         x0 = p0 + rng.normal(0, 0.05, p0.shape)
-        steps = 200 if quick else (2000 if n <= 100 else 500)
+        steps = 200 if quick else (5000 if n <= 100 else 1000)  # long enough to ride out a slow second
         naive_steps = max(20, steps // (10 if n >= 100 else 2))
         dt = 1e-3
 
@@ -64,7 +64,7 @@ def bench_ideal(sizes: tuple[int, ...] = (4, 10, 100, 1000), quick: bool = False
         ours = functools.partial(_advance, plant, steps)
         ref = functools.partial(naive_rk4, x0, np.zeros_like(x0), np.zeros(g.num_edges), g.tails, g.heads,
                                 f.d2_head, f.mismatch, dt, naive_steps, copy=True)
-        t_ours, t_ref, _ = interleaved_ratio(ours, ref, 3 if quick else 5)
+        t_ours, t_ref, _ = interleaved_ratio(ours, ref, 3 if quick else 9)
         per_ours, per_ref = t_ours / steps, t_ref / naive_steps
         out["ideal_vs_naive"][str(n)] = per_ref / per_ours
         out["ideal_steps_per_s"][str(n)] = 1 / per_ours
