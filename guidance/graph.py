@@ -174,13 +174,14 @@ def _incidence(n: int, tails: IndexArray, heads: IndexArray) -> FloatArray:
 
 
 def relative_positions(p: FloatArray, graph: Graph) -> FloatArray:
-    """z (E, m): z_k = p_tail - p_head for positions p (n, m)."""
-    return p[graph.tails] - p[graph.heads]
+    """z (..., E, m): z_k = p_tail - p_head for positions p (..., n, m) (leading axes: samples)."""
+    z: FloatArray = p[..., graph.tails, :] - p[..., graph.heads, :]
+    return z
 
 
 def squared_errors(z: FloatArray, d2: FloatArray) -> FloatArray:
-    """e (E,): e_k = ||z_k||² - d_k² (units²)."""
-    e: FloatArray = np.einsum("ij,ij->i", z, z) - d2
+    """e (..., E): e_k = ||z_k||² - d_k² (units²) for z (..., E, m)."""
+    e: FloatArray = np.einsum("...ij,...ij->...i", z, z) - d2
     return e
 
 

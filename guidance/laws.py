@@ -20,7 +20,7 @@ import scipy.linalg
 import scipy.sparse
 
 from guidance.analysis import assumption1_matrix, check_assumption1
-from guidance.graph import FloatArray, Graph, relative_positions
+from guidance.graph import FloatArray, Graph, relative_positions, squared_errors
 from guidance.motion import (
     MotionParameters,
     acceleration_matrix,
@@ -191,9 +191,8 @@ class _EdgeLaw:
 
     def _edges_samples(self, p: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``_edges`` at K samples: p (K, n, m) -> z (K, E, m), e (K, E)."""
-        g = self.formation.graph
-        z = p[:, g.tails] - p[:, g.heads]
-        return z, np.einsum("kij,kij->ki", z, z) - self._d2_head
+        z = relative_positions(p, self.formation.graph)
+        return z, squared_errors(z, self._d2_head)
 
     def _energy(self, v: FloatArray, e: FloatArray) -> FloatArray:
         """½||v||² + c2/4 ||e||² per sample: v (K, n, m), e (K, E) -> (K,)."""

@@ -413,10 +413,9 @@ def _build(scn: Scenario, file: str) -> Built:
     analysis["estimator_bound"] = None
     if scn.guidance.law == "estimator-velocity":
         from guidance.analysis import estimator_error_bound
-        from guidance.graph import relative_positions
+        from guidance.graph import relative_positions, squared_errors
 
-        z0 = relative_positions(p0, formation.graph)
-        e0 = np.einsum("ij,ij->i", z0, z0) - formation.d2_head
+        e0 = squared_errors(relative_positions(p0, formation.graph), formation.d2_head)
         analysis["estimator_bound"] = estimator_error_bound(
             formation.mismatch, law.initial_state(), v0, e0, scn.guidance.c2
         )

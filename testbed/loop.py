@@ -16,7 +16,7 @@ from typing import Protocol
 
 import numpy as np
 
-from guidance.graph import FloatArray
+from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Law
 from testbed.integrators import AdaptiveIntegrator, IntegratorName, rk4_steps, semi_implicit_steps
 
@@ -212,7 +212,6 @@ def run_loop(
     all_e: list[FloatArray] = []
     fill = 0
     d2 = formation.d2_head
-    tails, heads = formation.graph.tails, formation.graph.heads
     max_error_norm = 0.0
     checkpoint: tuple[float, FloatArray, FloatArray] | None = None
     checkpoint_step = sample_steps[min(len(sample_steps) - 1, round(0.9 * (len(sample_steps) - 1)))]
@@ -226,8 +225,7 @@ def run_loop(
             return
         t, p, v, s = buf_t[:fill].copy(), buf_p[:fill].copy(), buf_v[:fill].copy(), buf_s[:fill].copy()
         with np.errstate(all="ignore"):
-            z = p[:, tails] - p[:, heads]
-            e = np.einsum("kij,kij->ki", z, z) - d2
+            e = squared_errors(relative_positions(p, formation.graph), d2)
             u = output_samples(rates, p, v, s)
             V = law.lyapunov_samples(p, v, s)
         all_t.append(t)
