@@ -203,7 +203,6 @@ def test_lyapunov_samples_equal_the_reference_sample_by_sample(variant: str, m: 
     shape, graph = framework(m, n, rng, side=3.0)
     S = setup(variant, shape, graph, rng)
     if not mismatched:
-        S = setup(variant, shape, graph, rng)
         S.mu[:] = 0.0
         S.law = make_law(variant, shape, graph, S.mu, S.c1, S.c2, S.kappa, S.params)
     K = 5
