@@ -4,11 +4,13 @@ The Python API (what the command line and the sweeps call):
 
 - :func:`load` a scenario (a YAML path, a shipped name, plain data) into a validated
   :class:`Scenario`; :func:`run` it (``out=`` writes the same files as ``testbed run``);
+  :func:`compare` run directories (a :class:`Comparison` of their key metrics, overlaid figures);
 - extension points: :func:`register_law`, :func:`register_vehicle`, :func:`register_tracker`
   (or entry points in the groups ``formation_testbed.laws``, ``.vehicles``, ``.trackers``).
 """
 
-from testbed.api import RunResult, load, run
+from testbed.api import RunResult, compare, load, run
+from testbed.output.compare import Comparison
 from testbed.config.schema import Scenario
 from testbed.errors import InputError, InputErrors
 from testbed.output.samples import Samples
@@ -23,6 +25,7 @@ from testbed.plugins import (
 from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
 
 __all__ = [
+    "Comparison",
     "InputError",
     "InputErrors",
     "KindIndex",
@@ -34,6 +37,7 @@ __all__ = [
     "SceneInfo",
     "TrackerOptions",
     "VehicleKind",
+    "compare",
     "load",
     "register_law",
     "register_tracker",

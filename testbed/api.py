@@ -5,6 +5,7 @@
 >>> result.summary["final"]["speeds"]                                             # summary.json's contents
 >>> result.samples.positions.shape                                               # (K, n, m)
 >>> scn = testbed.load("paper/tetra-motion"); scn.guidance.c1 = 2.0; testbed.run(scn, out="runs/x")
+>>> testbed.compare(["runs/a", "runs/b"], out="runs/a-vs-b").values("final.time_to_1pct")  # [s, s]
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import time
+
 import yaml
 
 from testbed.assemble.build import build
@@ -21,9 +24,12 @@ from testbed.assemble.built import Built
 from testbed.config.catalog import find_scenario
 from testbed.config.load import Overrides, apply_overrides, load_scenario, resolved_dict, validate
 from testbed.config.schema import Scenario
+from testbed.errors import InputError
 from testbed.config.timing import record_every, total_steps
 from testbed.files import write_atomic
 from testbed.loop import LoopResult, Observer, run_loop
+from testbed.metrics.compile_time import compile_clock
+from testbed.output.compare import Comparison, compare_runs
 from testbed.output.recording.writer import Recorder
 from testbed.output.rundir import output_dir
 from testbed.output.samples import SampleCollector, Samples
@@ -100,6 +106,7 @@ def run(
     in memory (``result.samples``). progress(t, step) is called at each sample; should_stop() is
     polled at each sample (the run then ends as "interrupted", with its summary and recording).
     """
+    started = time.perf_counter()
     scn, file = _load(scenario, overrides)
     built = build(scn, file)
     record = out is not None if record is None else record
@@ -119,10 +126,12 @@ def run(
     if observers is not None:
         extra.extend(observers(built, plant, out_dir))
     summary: dict[str, Any] | None = None
+    setup_s = time.perf_counter() - started
     try:
-        result = run_loop(plant, total_steps(scn), record_every(scn), observers=extra, max_speed=scn.sim.max_speed,
-                          progress=progress, should_stop=should_stop)
-        summary = summarise(built, plant, result, file)
+        with compile_clock() as compiling:
+            result = run_loop(plant, total_steps(scn), record_every(scn), observers=extra,
+                              max_speed=scn.sim.max_speed, progress=progress, should_stop=should_stop)
+        summary = summarise(built, plant, result, file, compile_s=compiling.seconds, setup_s=setup_s)
         summary["recording"] = "recording.rrd" if recorder is not None else None
     finally:
         if recorder is not None:
@@ -130,3 +139,22 @@ def run(
     if out_dir is not None:
         write_summary(out_dir / "summary.json", summary)
     return RunResult(summary, collector.samples() if collector is not None else None, out_dir, scn, built, result)
+
+
+def compare(runs: Sequence[str | Path | RunResult], *, out: str | Path | None = None, figures: bool = True,
+            fmt: str = "png") -> Comparison:
+    """Compare run directories (or :class:`RunResult` that wrote one): ``result.rows`` holds one
+    row per key metric (``values`` per run, ``best``), ``result.values("final.time_to_1pct")``
+    one metric; with ``out``, overlaid figures (errors, speeds, gap to the twin) are written there
+    (``result.figures``). A directory without summary.json raises InputError naming it."""
+    if isinstance(runs, str | Path):
+        raise TypeError("compare takes a list of run directories, e.g. compare(['runs/a', 'runs/b'])")
+    refs: list[str | Path] = []
+    for d in runs:
+        if isinstance(d, RunResult):
+            if d.out_dir is None:
+                raise InputError("this run wrote no files (run it with out=DIR to compare it)")
+            refs.append(d.out_dir)
+        else:
+            refs.append(d)
+    return compare_runs(refs, out=out, figures=figures, fmt=fmt)

@@ -6,11 +6,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from testbed.cli import listing, plot, run, sweep, validate, view
+from testbed.cli import compare, listing, plot, run, sweep, validate, view
 from testbed.cli.common import err_console, print_input_error
 from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, InputError
 
-SUBCOMMANDS = (run, validate, listing, view, plot, sweep)
+SUBCOMMANDS = (run, validate, listing, view, plot, sweep, compare)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -13,6 +13,7 @@ from testbed.config.schema import Scenario
 from testbed.files import write_atomic
 from testbed.loop import LoopResult
 from testbed.metrics.expect import evaluate_expectations
+from testbed.metrics.shape import twin_gaps
 from testbed.metrics.state import state_block, to_jsonable
 from testbed.plants.base import Plant
 
@@ -25,8 +26,11 @@ def plant_label(scn: Scenario) -> str:
     return kinds[0] if len(kinds) == 1 else "mixed:" + "+".join(kinds)
 
 
-def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict[str, Any]:
-    """The contents of summary.json (see README: summary.json)."""
+def summarise(built: Built, plant: Plant, result: LoopResult, file: str, *, compile_s: float = 0.0,
+              setup_s: float | None = None) -> dict[str, Any]:
+    """The contents of summary.json (see README: summary.json). compile_s: the part of the loop's
+    wall time spent compiling (numba), left out of the real-time factor; setup_s: loading and
+    assembly before the loop (s)."""
     scn = built.scenario
     formation = built.formation
     p, v, s = plant.state()
@@ -44,7 +48,8 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
             "speed_change": float(np.abs(speeds - c.speeds).max(initial=0.0)),
             "squared_error_change": float(np.abs(e_now - c.squared_errors).max(initial=0.0)),
         }
-    wall = max(result.wall_s, 1e-9)
+    compile_s = min(max(compile_s, 0.0), result.wall_s)
+    wall = max(result.wall_s - compile_s, 1e-9)
     summary: dict[str, Any] = {
         "name": scn.name,
         "description": scn.description,
@@ -59,7 +64,8 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
         "status": result.status,
         "steps": result.steps,
         "samples": result.samples,
-        "timing": {"wall_s": result.wall_s, "realtime_factor": result.time / wall},
+        "timing": {"wall_s": result.wall_s, "compile_s": compile_s, "setup_s": setup_s,
+                   "realtime_factor": result.time / wall},
         "final": final,
         "analysis": to_jsonable(built.analysis),
     }
@@ -67,6 +73,9 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str) -> dict
         f = result.failure
         summary["failure"] = {"time": f.time, "agent": f.agent, "reason": f.reason}
     summary.update(to_jsonable(plant.summary()))
+    if isinstance(summary.get("ideal"), dict) and isinstance(summary.get("tracking"), dict):
+        twin = np.asarray(summary["ideal"]["positions"], dtype=np.float64)  # None (non-finite) -> NaN
+        summary["tracking"].update(twin_gaps(np.asarray(p, dtype=np.float64), twin))
     summary["expect"] = evaluate_expectations(summary, list(scn.expect))
     # A scenario may expect its own failure (e.g. a printed sign that diverges): an expectation on
     # ``status`` then replaces the requirement that the run completes.
