@@ -10,9 +10,9 @@ The Python API (what the command line and the sweeps call):
 """
 
 from testbed.api import RunResult, compare, load, run
-from testbed.output.compare import Comparison
 from testbed.config.schema import Scenario
 from testbed.errors import InputError, InputErrors
+from testbed.output.compare import Comparison
 from testbed.output.samples import Samples
 from testbed.plugins import (
     LawContext,

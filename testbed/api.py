@@ -10,12 +10,11 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import time
 
 import yaml
 
@@ -24,8 +23,8 @@ from testbed.assemble.built import Built
 from testbed.config.catalog import find_scenario
 from testbed.config.load import Overrides, apply_overrides, load_scenario, resolved_dict, validate
 from testbed.config.schema import Scenario
-from testbed.errors import InputError
 from testbed.config.timing import record_every, total_steps
+from testbed.errors import InputError
 from testbed.files import write_atomic
 from testbed.loop import LoopResult, Observer, run_loop
 from testbed.metrics.compile_time import compile_clock

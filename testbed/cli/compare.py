@@ -37,7 +37,7 @@ def print_comparison(c: Comparison, console: Console) -> None:
     """The comparison as a table: one row per metric, one column per run (bold: the best run of
     a metric that has a direction)."""
     table = Table(box=None, title="runs compared", title_justify="left", pad_edge=False)
-    table.add_column("metric", style="bold")
+    table.add_column("metric", style="bold", no_wrap=True)
     for label in run_labels(c.runs):
         table.add_column(escape(label), justify="right")
     for row in c.rows:

@@ -71,11 +71,12 @@ def _timing(summary: dict[str, Any]) -> str:
     return text
 
 
-def _per_agent(values: Any, unit: str, digits: int = 3) -> str:
-    if not isinstance(values, list):
-        return fmt(values) + unit
-    more = " ..." if len(values) > 8 else ""
-    return ", ".join(fmt(v, digits) for v in values[:8]) + more + unit
+def worst(values: Any) -> Any:
+    """The largest of per-agent values (a list), or the value itself."""
+    if isinstance(values, list):
+        nums = [float(v) for v in values if v is not None]
+        return max(nums) if nums else None
+    return values
 
 
 def _tracking_rows(table: Table, summary: dict[str, Any]) -> None:
@@ -84,8 +85,8 @@ def _tracking_rows(table: Table, summary: dict[str, Any]) -> None:
     if isinstance(sat, list):
         table.add_row("saturated (per agent)", ", ".join(f"{float(f):.0%}" for f in sat[:8] if f is not None)
                       + (" ..." if len(sat) > 8 else "") + " of ticks")
-    table.add_row("accel tracking error", f"rms {fmt(tr.get('accel_rms_error'), 3)}, "
-                  f"max {fmt(tr.get('accel_max_error'), 3)} m/s²")
+    table.add_row("accel tracking error", f"rms {fmt(worst(tr.get('accel_rms_error')), 3)}, "
+                  f"max {fmt(worst(tr.get('accel_max_error')), 3)} m/s² (worst agent)")
     table.add_row("gap to ideal twin", f"max {fmt(tr.get('max_gap_to_ideal'), 3)} m, "
                   f"final {fmt(tr.get('final_gap_to_ideal'), 3)} m")
     if "shape_gap_to_ideal" in tr:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import signal
+from pathlib import Path
 from typing import Any
 
 from rich.markup import escape
@@ -11,14 +12,16 @@ from rich.markup import escape
 from testbed.api import run
 from testbed.cli.common import err_console, out_console, progress_bar
 from testbed.cli.report import check_lines, print_summary, run_warnings
-from testbed.config.catalog import find_scenario
+from testbed.config.catalog import find_scenario, looks_like_sweep
 from testbed.config.load import load_scenario
+from testbed.config.yaml_io import read_yaml
 from testbed.errors import (
     EXIT_EXPECTATION_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_RUN_FAILED,
     EXIT_TERMINATED,
+    InputError,
 )
 from testbed.output.rundir import output_dir
 from testbed.signals import StopOnSignal
@@ -26,6 +29,7 @@ from testbed.signals import StopOnSignal
 
 def cmd_run(args: argparse.Namespace) -> int:
     path = find_scenario(args.scenario)
+    refuse_sweep(path, args.scenario)
     scn, _ = load_scenario(path, args.set or [])
     out = output_dir(scn.name, args.out, args.force)
     progress, stop_progress = progress_bar(scn.sim.duration, args.quiet or args.check)
@@ -55,6 +59,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     return EXIT_EXPECTATION_FAILED
 
 
+def refuse_sweep(path: Path, ref: str) -> None:
+    """A sweep file given to ``run``: say which command runs it."""
+    if looks_like_sweep(read_yaml(path)[0]):
+        raise InputError(f"this is a sweep file (base, vary): run it with `testbed sweep {ref}`", file=str(path))
 
 
 def register(sub: Any) -> None:

@@ -107,7 +107,8 @@ def _cmd_sweep(args: argparse.Namespace, err: Any) -> int:
 
 def register(sub: Any) -> None:
     p = sub.add_parser("sweep", help="run a scenario over a grid or random sample of parameters (DIR/results.csv)")
-    p.add_argument("sweep", help="a sweep file (YAML: base, vary, metrics, ...; see docs/sweeps.md)")
+    p.add_argument("sweep", help="a sweep file (YAML: base, vary, metrics, ...; see docs/sweeps.md) or a shipped "
+                   "sweep such as sweeps/mismatch-region")
     p.add_argument("--out", help="output directory (default runs/<name>, a fresh one if it exists)")
     p.add_argument("--engine", choices=("local", "ray"), default="local",
                    help="local processes (default) or Ray (the optional extra 'ray')")

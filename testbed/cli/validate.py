@@ -7,13 +7,19 @@ would reject.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
+
+from rich.markup import escape
 
 from testbed.assemble.build import build
 from testbed.cli.common import out_console, print_input_error
-from testbed.config.catalog import find_scenario
+from testbed.config.catalog import find_scenario, looks_like_sweep
 from testbed.config.load import load_scenario
+from testbed.config.yaml_io import read_yaml
 from testbed.errors import EXIT_INVALID_INPUT, EXIT_OK, InputError
+from testbed.studies.expand import load_sweep
+from testbed.studies.validate import validate_runs
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -21,6 +27,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     for ref in args.scenarios:
         try:
             path = find_scenario(ref)
+            if looks_like_sweep(read_yaml(path)[0]):
+                validate_sweep(path)
+                continue
             scn, _ = load_scenario(path, args.set or [])
             built = build(scn, str(path))
         except InputError as exc:
@@ -50,10 +59,16 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return worst
 
 
+def validate_sweep(path: Path) -> None:
+    """A sweep file validated as a sweep: its fields, then every run it expands to."""
+    sweep = load_sweep(path)
+    validate_runs(sweep)
+    out_console.print(f"[green]ok[/] {escape(str(path))}: sweep {escape(sweep.name)}, {len(sweep.runs)} runs of "
+                      f"{escape(str(sweep.base))} over {escape(', '.join(sweep.params))}, all valid", soft_wrap=True)
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("validate", help="check scenarios without running them and print the analysis")
+    p = sub.add_parser("validate", help="check scenarios (or sweep files) without running them; print the analysis")
     p.add_argument("scenarios", nargs="+")
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.set_defaults(func=cmd_validate)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import os
 from pathlib import Path
 
@@ -22,10 +23,55 @@ def find_scenario(ref: str) -> Path:
     matches = sorted(SCENARIO_DIR.rglob(f"{Path(ref).name}.yaml")) if SCENARIO_DIR.is_dir() else []
     if len(matches) == 1:
         return matches[0]
+    close = suggestions(ref)
+    hint = f"did you mean {' or '.join(close)}? " if close else ""
     if p.suffix in (".yaml", ".yml") or (os.sep in ref and not matches):
-        raise InputError("file not found", file=ref)
-    names = ", ".join(shipped_names()[:8])
-    raise InputError(f"no such file or shipped scenario (shipped: {names}, ...; see `testbed list`)", file=ref)
+        raise InputError(f"file not found; {hint}`testbed list` shows the shipped scenarios", file=ref)
+    raise InputError(f"no such file or shipped scenario; {hint}`testbed list` shows them all", file=ref)
+
+
+def suggestions(ref: str, n: int = 3) -> list[str]:
+    """The shipped names (scenarios and sweeps) nearest to a mistyped one, by full name or by its
+    last part (``tetra-moton`` -> ``paper/tetra-motion``)."""
+    names = shipped_names() + shipped_sweep_names()
+    stem = Path(ref).with_suffix("").as_posix() if ref.endswith((".yaml", ".yml")) else ref
+    full = difflib.get_close_matches(stem, names, n=n, cutoff=0.6)
+    by_leaf: dict[str, list[str]] = {}
+    for name in names:
+        by_leaf.setdefault(name.rsplit("/", 1)[-1], []).append(name)
+    leaves = difflib.get_close_matches(stem.rsplit("/", 1)[-1], list(by_leaf), n=n, cutoff=0.6)
+    out = list(dict.fromkeys(full + [name for leaf in leaves for name in by_leaf[leaf]]))
+    return out[:n]
+
+
+def find_sweep(ref: str) -> Path:
+    """A path to a sweep file, or a shipped sweep's name (``sweeps/mismatch-region`` or
+    ``mismatch-region``)."""
+    p = Path(ref)
+    if p.is_file():
+        return p
+    for base in (SCENARIO_DIR, SCENARIO_DIR / "sweeps"):
+        for candidate in (base / ref, base / f"{ref}.yaml", base / f"{ref}.yml"):
+            if candidate.is_file():
+                return candidate
+    close = suggestions(ref)
+    hint = f"did you mean {' or '.join(close)}? " if close else ""
+    shipped = ", ".join(shipped_sweep_names())
+    raise InputError(f"no such sweep file or shipped sweep; {hint}shipped sweeps: {shipped}", file=ref)
+
+
+def shipped_sweeps() -> list[Path]:
+    folder = SCENARIO_DIR / "sweeps"
+    return sorted(folder.rglob("*.yaml")) if folder.is_dir() else []
+
+
+def shipped_sweep_names() -> list[str]:
+    return [str(p.relative_to(SCENARIO_DIR).with_suffix("")) for p in shipped_sweeps()]
+
+
+def looks_like_sweep(data: object) -> bool:
+    """Whether parsed YAML is a sweep file (a base and a vary) rather than a scenario."""
+    return isinstance(data, dict) and "base" in data and "vary" in data and "formation" not in data
 
 
 def shipped_scenarios() -> list[Path]:

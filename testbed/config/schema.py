@@ -143,7 +143,7 @@ class RandomVelocitySpec(StrictModel):
 
 
 class RandomVelocities(StrictModel):
-    random: RandomVelocitySpec
+    random: RandomVelocitySpec = Field(description="random directions and speeds")
 
 
 class NormalVelocitySpec(StrictModel):
@@ -151,7 +151,7 @@ class NormalVelocitySpec(StrictModel):
 
 
 class NormalVelocities(StrictModel):
-    normal: NormalVelocitySpec
+    normal: NormalVelocitySpec = Field(description="Gaussian velocities, independent per coordinate")
 
 
 class InitialSpec(StrictModel):
@@ -175,8 +175,8 @@ class SimSpec(StrictModel):
     dt: PositiveFloat = Field(1e-3, description="integrator (or physics) step [s]")
     integrator: Literal["rk4", "semi-implicit", "adaptive"] = Field(
         "rk4", description="ideal plant: fixed-step RK4, semi-implicit Euler, or adaptive DOP853 (rtol, atol)")
-    rtol: PositiveFloat = Field(1e-9, description="adaptive integrator: relative tolerance")
-    atol: PositiveFloat = Field(1e-9, description="adaptive integrator: absolute tolerance")
+    rtol: PositiveFloat = Field(1e-9, description="adaptive integrator: relative tolerance [1]")
+    atol: PositiveFloat = Field(1e-9, description="adaptive integrator: absolute tolerance [m, m/s]")
     max_speed: PositiveFloat = Field(1e6, description="a run whose speed exceeds this stops as diverged [m/s]")
     backend: Literal["auto", "numpy", "compiled"] = Field(
         "auto", description="ideal plant: compiled (numba) kernels when available, or the numpy laws"
@@ -238,14 +238,14 @@ class SensorSpec(StrictModel):
 
 
 class GustSpec(StrictModel):
-    start: NonNegFloat = Field(description="[s]")
-    duration: PositiveFloat = Field(description="[s]")
+    start: NonNegFloat = Field(description="when the gust starts, simulated time [s]")
+    duration: PositiveFloat = Field(description="how long the gust lasts [s]")
     velocity: Vector3 = Field(description="wind velocity during the gust, added to the steady wind, world [m/s]")
 
 
 class WindSpec(StrictModel):
     velocity: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="steady wind, world frame [m/s]")
-    gusts: list[GustSpec] = Field(default_factory=list)
+    gusts: list[GustSpec] = Field(default_factory=list, description="gusts added to the steady wind, in any order")
 
 
 class WorldSpec(StrictModel):
@@ -265,11 +265,11 @@ class RecordSpec(StrictModel):
 
 class Expectation(StrictModel):
     metric: str = Field(description="dotted path into summary.json, with optional [i]")
-    below: Finite | None = None
-    above: Finite | None = None
-    near: Finite | None = None
-    tol: NonNegFloat | None = None
-    equals: bool | str | None = None
+    below: Finite | None = Field(None, description="holds when the metric is less than this [the metric's unit]")
+    above: Finite | None = Field(None, description="holds when the metric is greater than this [the metric's unit]")
+    near: Finite | None = Field(None, description="holds when |metric - near| <= tol [the metric's unit]")
+    tol: NonNegFloat | None = Field(None, description="the tolerance of near [the metric's unit]")
+    equals: bool | str | None = Field(None, description="holds when the metric equals this (a status, a flag)")
 
     @model_validator(mode="after")
     def _condition(self) -> Expectation:
@@ -304,18 +304,20 @@ class Scenario(StrictModel):
     description: str = Field("", description="what the scenario shows")
     dimension: Literal[2, 3] = Field(description="2 (planar) or 3")
     slow: bool = Field(False, description="skipped by the default test run (make test-all runs it)")
-    formation: FormationSpec
+    formation: FormationSpec = Field(description="the desired shape, the sensing graph and the mismatches")
     guidance: LawParams
-    initial: InitialSpec
+    initial: InitialSpec = Field(description="initial positions and velocities, and the seed of every random draw")
     plant: Literal["ideal"] | VehicleSpec | list[VehicleSpec] = Field(
         "ideal", description="ideal double integrators, one vehicle group, or a list of groups (a mixed fleet)"
     )
-    tracking: TrackingSpec = Field(default_factory=lambda: TrackingSpec())
-    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec())
-    wind: WindSpec = Field(default_factory=WindSpec)
-    world: WorldSpec = Field(default_factory=lambda: WorldSpec())
-    sim: SimSpec
-    record: RecordSpec = Field(default_factory=lambda: RecordSpec())
+    tracking: TrackingSpec = Field(default_factory=lambda: TrackingSpec(),
+                                   description="vehicles: the tracking controllers' rate and options")
+    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec(),
+                                description="vehicles: what the guidance measures")
+    wind: WindSpec = Field(default_factory=WindSpec, description="vehicles: steady wind and gusts")
+    world: WorldSpec = Field(default_factory=lambda: WorldSpec(), description="vehicles: the MuJoCo world's options")
+    sim: SimSpec = Field(description="duration, step and integrator")
+    record: RecordSpec = Field(default_factory=lambda: RecordSpec(), description="what recording.rrd holds")
     expect: list[Expectation] = Field(default_factory=list, description="what the run must show (checked after it)")
 
     @property

@@ -27,6 +27,7 @@ class Metric:
     label: str
     unit: str = ""
     better: str = ""  # "lower" or "higher": which run the table marks as best ("" for none)
+    worst_agent: bool = False  # a per-agent list in the summary, compared by its largest value
 
 
 METRICS: tuple[Metric, ...] = (
@@ -44,9 +45,9 @@ METRICS: tuple[Metric, ...] = (
     Metric("final.centroid_speed", "final centroid speed", "m/s"),
     Metric("final.angular_speed", "final angular speed", "rad/s"),
     Metric("final.rigid_motion_residual", "rigid-motion residual", "m/s", "lower"),
-    Metric("tracking.saturated_fraction", "saturated (fraction of ticks)", "", "lower"),
-    Metric("tracking.accel_rms_error", "acceleration tracking error (rms)", "m/s²", "lower"),
-    Metric("tracking.accel_max_error", "acceleration tracking error (max)", "m/s²", "lower"),
+    Metric("tracking.saturated_fraction", "saturated (fraction of ticks, worst agent)", "", "lower", True),
+    Metric("tracking.accel_rms_error", "accel tracking error rms (worst agent)", "m/s²", "lower", True),
+    Metric("tracking.accel_max_error", "accel tracking error max (worst agent)", "m/s²", "lower", True),
     Metric("tracking.max_gap_to_ideal", "max gap to the twin", "m", "lower"),
     Metric("tracking.final_gap_to_ideal", "final gap to the twin", "m", "lower"),
     Metric("tracking.shape_gap_to_ideal", "final gap to the twin in shape", "m", "lower"),
@@ -122,11 +123,15 @@ def read_run(ref: str | Path) -> ComparedRun:
     return ComparedRun(directory, summary)
 
 
-def _value(summary: dict[str, Any], path: str) -> Any:
+def _value(summary: dict[str, Any], m: Metric) -> Any:
     try:
-        return lookup(summary, path)
+        value = lookup(summary, m.path)
     except MetricError:
         return None
+    if m.worst_agent and isinstance(value, list):
+        nums = [float(v) for v in value if isinstance(v, int | float)]
+        return max(nums) if nums else None
+    return value
 
 
 def _best(values: Sequence[Any], better: str) -> int | None:
@@ -143,7 +148,7 @@ def metric_rows(runs: Sequence[ComparedRun], metrics: Sequence[Metric] = METRICS
     """One row per metric that at least one run has."""
     rows = []
     for m in metrics:
-        values = [_value(r.summary, m.path) for r in runs]
+        values = [_value(r.summary, m) for r in runs]
         if all(v is None for v in values):
             continue
         rows.append(MetricRow(m, values, _best(values, m.better)))

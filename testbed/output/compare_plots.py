@@ -102,6 +102,10 @@ def _draw(curves: Sequence[RunCurves], Figure: Any) -> dict[str, Any]:
                 t, v = c.distance_error
                 ax.plot(t, np.where(v > 0, v, np.nan), color=col, label=c.label)
         ax.set_yscale("log")
+        top = max((float(np.nanmax(c.distance_error[1], initial=0.0)) for c in curves if c.distance_error is not None),
+                  default=0.0)
+        if top > 0:  # the instant a run leaves an exact shape would stretch the axis to 1e-16
+            ax.set_ylim(bottom=max(ax.get_ylim()[0], top * 1e-8))
         ax.legend(loc="best")
         figs["errors"] = fig
     if any(c.speed is not None for c in curves):

@@ -178,12 +178,15 @@ class MotionSpec(MotionDesign):
         "printed")
 
 
+MOTION_FIELD = "mu and mu_tilde per edge, or the body-frame velocity and angular velocity to design them from"
+
+
 class MotionParams(LawParams):
-    motion: MotionSpec
+    motion: MotionSpec = Field(description=MOTION_FIELD)
 
 
 class FirstOrderMotionParams(LawParams):
-    motion: MotionDesign
+    motion: MotionDesign = Field(description=MOTION_FIELD)
 
 
 def _per_edge(values: list[float] | None, formation: Formation, field: str) -> FloatArray | None:

@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 from pydantic import ValidationError
 
-from testbed.config.catalog import find_scenario
+from testbed.config.catalog import find_scenario, find_sweep
 from testbed.config.messages import line_of, validation_errors
 from testbed.config.overrides import apply_override
 from testbed.config.paths import format_path, parse_path
@@ -85,8 +85,9 @@ class Sweep:
 
 
 def load_sweep(path: str | Path) -> Sweep:
-    """Read, validate and expand a sweep file (raises InputError with file, field and line)."""
-    file = Path(path)
+    """Read, validate and expand a sweep file or shipped sweep (``sweeps/mismatch-region``); raises
+    InputError with file, field and line."""
+    file = find_sweep(str(path))
     data, lines = read_yaml(file)
     if not isinstance(data, dict):
         raise InputError(f"expected a mapping of sweep fields (base, vary, metrics, ...), got {type(data).__name__}",
