@@ -107,7 +107,8 @@ def run(
     """
     started = time.perf_counter()
     scn, file = _load(scenario, overrides)
-    built = build(scn, file)
+    with compile_clock() as setup_compiling:
+        built = build(scn, file)
     record = out is not None if record is None else record
     if record and out is None:
         raise ValueError("record=True needs out (the directory that holds recording.rrd)")
@@ -117,7 +118,8 @@ def run(
         write_atomic(out_dir / "scenario.yaml", yaml.safe_dump(resolved_dict(scn), sort_keys=False))
         if not record:  # an earlier run's recording must not pass for this one's
             (out_dir / "recording.rrd").unlink(missing_ok=True)
-    plant = plant_of(built)
+    with compile_clock() as plant_compiling:
+        plant = plant_of(built)
     collector = SampleCollector(built.formation.d_head, built.formation.graph.edge_names(),
                                 built.law.order == 2) if keep_samples else None
     recorder = Recorder(built, out_dir / "recording.rrd") if record and out_dir is not None else None
@@ -130,7 +132,8 @@ def run(
         with compile_clock() as compiling:
             result = run_loop(plant, total_steps(scn), record_every(scn), observers=extra,
                               max_speed=scn.sim.max_speed, progress=progress, should_stop=should_stop)
-        summary = summarise(built, plant, result, file, compile_s=compiling.seconds, setup_s=setup_s)
+        summary = summarise(built, plant, result, file, compile_s=compiling.seconds, setup_s=setup_s,
+                            setup_compile_s=setup_compiling.seconds + plant_compiling.seconds)
         summary["recording"] = "recording.rrd" if recorder is not None else None
     finally:
         if recorder is not None:

@@ -85,7 +85,9 @@ def test_failed_expectation_exits_1(example: Path, tmp_path: Path, capsys: pytes
     code, out, _ = _run(["run", str(example), "--out", str(tmp_path / "o"), "--no-record", "--check",
                          "--set", "sim.duration=1", "--set", "expect=[{metric: final.max_speed, below: 0}]"], capsys)
     assert code == 1
-    assert "FAIL tetra-motion: final.max_speed" in out
+    line = next(x for x in out.splitlines() if "final.max_speed" in x)
+    value = float(line.split(" = ")[1].split(",")[0])
+    assert value > 0 and line == f"tetra-motion: final.max_speed = {value:.6g}, below 0: FAIL"
 
 
 def test_invalid_input_exits_2_naming_file_field_and_line(example: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -47,8 +47,9 @@ def run_warnings(summary: dict[str, Any]) -> list[str]:
         hot = [(i + 1, float(f)) for i, f in enumerate(sat) if f is not None and f >= SATURATED_WARN]
         if len(hot) == len(sat):
             low = min(f for _, f in hot)
-            out.append(f"every vehicle was saturated for at least {low:.0%} of the tracking ticks: the vehicles "
-                       "could not follow the guidance, so this run does not show the law's behaviour")
+            share = "all" if low >= 0.995 else f"at least {low:.0%}"
+            out.append(f"every vehicle was saturated for {share} of the tracking ticks: the vehicles could not "
+                       "follow the guidance, so this run does not show the law's behaviour")
         elif hot:
             out.append("saturated for most of the run: " + ", ".join(f"agent {i} ({f:.0%})" for i, f in hot))
     warned = {k: v for k, v in (summary.get("mujoco_warnings") or {}).items() if v}
@@ -63,11 +64,12 @@ def _timing(summary: dict[str, Any]) -> str:
             f"time, {summary['steps']} steps)")
     extra = []
     if timing.get("compile_s"):
-        extra.append(f"{fmt(timing['compile_s'], 2)} s of compilation")
+        extra.append(f"{fmt(timing['compile_s'], 2)} s compiling (numba)")
     if timing.get("setup_s") is not None:
-        extra.append(f"set-up {fmt(timing['setup_s'], 2)} s")
+        inner = f", {fmt(timing['setup_compile_s'], 2)} s of it compiling" if timing.get("setup_compile_s") else ""
+        extra.append(f"set-up {fmt(timing['setup_s'], 2)} s{inner}")
     if extra:
-        text += "; not counted: " + ", ".join(extra)
+        text += "; not counted: " + "; ".join(extra)
     return text
 
 

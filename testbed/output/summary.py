@@ -27,10 +27,10 @@ def plant_label(scn: Scenario) -> str:
 
 
 def summarise(built: Built, plant: Plant, result: LoopResult, file: str, *, compile_s: float = 0.0,
-              setup_s: float | None = None) -> dict[str, Any]:
+              setup_s: float | None = None, setup_compile_s: float = 0.0) -> dict[str, Any]:
     """The contents of summary.json (see README: summary.json). compile_s: the part of the loop's
     wall time spent compiling (numba), left out of the real-time factor; setup_s: loading and
-    assembly before the loop (s)."""
+    assembly before the loop, of which setup_compile_s compiling (s)."""
     scn = built.scenario
     formation = built.formation
     p, v, s = plant.state()
@@ -65,7 +65,7 @@ def summarise(built: Built, plant: Plant, result: LoopResult, file: str, *, comp
         "steps": result.steps,
         "samples": result.samples,
         "timing": {"wall_s": result.wall_s, "compile_s": compile_s, "setup_s": setup_s,
-                   "realtime_factor": result.time / wall},
+                   "setup_compile_s": setup_compile_s, "realtime_factor": result.time / wall},
         "final": final,
         "analysis": to_jsonable(built.analysis),
     }
