@@ -13,19 +13,14 @@ from rich.table import Table
 
 from testbed.api import compare
 from testbed.cli.common import err_console, out_console
+from testbed.cli.report import fmt
 from testbed.errors import EXIT_OK
 from testbed.output.compare import Comparison, MetricRow, run_labels
 
 
 def cell(x: Any) -> str:
-    """A metric value for the table: 4 significant digits, "-" for absent."""
-    if x is None:
-        return "-"
-    if isinstance(x, bool):
-        return "yes" if x else "no"
-    if isinstance(x, float):
-        return f"{x:.4g}"
-    return str(x)
+    """A metric value for the table: 4 significant digits, "-" for absent, yes/no for flags."""
+    return ("yes" if x else "no") if isinstance(x, bool) else fmt(x)
 
 
 def _label(row: MetricRow) -> str:

@@ -53,6 +53,7 @@ from testbed.assemble.built import Built
 from testbed.config.load import resolved_dict
 from testbed.config.timing import sample_count
 from testbed.loop import Block
+from testbed.metrics.shape import align
 from testbed.output.recording.arrow import (
     BOX_CENTERS,
     BOX_QUATERNIONS,
@@ -89,24 +90,14 @@ from testbed.output.recording.styles import Look, log_extra_style, log_static
 def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
     """The desired shape (n, m) moved onto positions p (K, n, m) by a proper rigid motion.
 
-    Kabsch/Procrustes per sample, vectorised over samples: the rotation (no reflection) and
-    translation that minimise the squared distances. Non-finite samples give NaN.
+    Kabsch/Procrustes per sample (:func:`testbed.metrics.shape.align`): the rotation (no
+    reflection) and translation that minimise the squared distances. Non-finite samples give NaN.
     """
     K, n, m = p.shape
     out = np.full((K, n, m), np.nan)
     ok = np.isfinite(p).all(axis=(1, 2))
-    if not ok.any():
-        return out
-    q = p[ok]
-    s0 = shape - shape.mean(axis=0)
-    qc = q.mean(axis=1, keepdims=True)
-    H = np.matmul(s0.T, q - qc)  # (K, m, m) covariance of the shape (rows) and the positions
-    U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(np.matmul(U, Vt)))
-    d[d == 0] = 1.0
-    Vt[:, -1, :] *= d[:, None]
-    R = np.matmul(U, Vt)  # maps shape coordinates (rows) to the positions' frame
-    out[ok] = np.matmul(s0, R) + qc
+    if ok.any():
+        out[ok] = align(np.broadcast_to(shape, (int(ok.sum()), n, m)), p[ok])
     return out
 
 
