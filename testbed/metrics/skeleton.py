@@ -90,7 +90,7 @@ def summary_skeleton(scn: Scenario, formation: Formation, law: Law, p0: FloatArr
         "plant": "ideal", "dimension": scn.dimension, "agents": formation.n,
         "edges": [[t + 1, h + 1] for t, h in formation.graph.edges], "edge_names": formation.graph.edge_names(),
         "seed": scn.initial.seed, "status": "completed", "steps": 0, "samples": 0,
-        "timing": {"wall_s": 0.0, "realtime_factor": 0.0},
+        "timing": {"wall_s": 0.0, "compile_s": 0.0, "setup_s": 0.0, "setup_compile_s": 0.0, "realtime_factor": 0.0},
         "final": final,
         "analysis": to_jsonable(dict(analysis)),
         "failure": {"time": 0.0, "agent": 1, "reason": ""},
