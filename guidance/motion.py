@@ -57,8 +57,10 @@ def rigid_velocity_field(
     v = np.asarray(velocity, dtype=float)
     if body_points.shape[1] == 2:
         w = float(np.asarray(angular_velocity))
-        return v + w * np.stack([-r[:, 1], r[:, 0]], axis=1)
-    return v + np.cross(np.asarray(angular_velocity, dtype=float), r)
+        out: FloatArray = v + w * np.stack([-r[:, 1], r[:, 0]], axis=1)
+        return out
+    moved: FloatArray = v + np.cross(np.asarray(angular_velocity, dtype=float), r)
+    return moved
 
 
 def design_motion(
