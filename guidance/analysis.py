@@ -6,7 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from guidance.delay import DelayMargin, delay_margin
 from guidance.graph import FloatArray, Graph, relative_positions, squared_errors
+
+__all__ = ["Assumption1", "DelayMargin", "RigidMotion", "assumption1_matrix", "check_assumption1", "delay_margin",
+           "estimator_error_bound", "formation_errors", "rigid_body_fit"]
 
 
 @dataclass(frozen=True)

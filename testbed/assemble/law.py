@@ -10,6 +10,7 @@ from guidance.analysis import rigid_body_fit
 from guidance.graph import FloatArray
 from guidance.laws import Formation, Law
 from guidance.motion import MotionParameters, predicted_speeds, predicted_velocities
+from testbed.assemble.delay import delay_analysis
 from testbed.config.schema import Scenario
 from testbed.errors import InputError
 from testbed.plugins.laws import LawContext, LawEntry, law_entry
@@ -78,4 +79,5 @@ def law_analysis(entry: LawEntry, law: Law, formation: Formation, params: Any, p
         if "acceleration_term_exact" in out:
             motion["acceleration_term_exact"] = out.pop("acceleration_term_exact")
         out["predicted_motion"] = motion
+    out.update(delay_analysis(law))
     return out
