@@ -43,6 +43,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
             lines.append("  predicted steady speeds: " + ", ".join(f"{s:.4f}" for s in a["predicted_speeds"]))
             lines.append(f"  predicted centroid speed {pm['centroid_speed']:.4f}, "
                          f"angular speed {pm['angular_speed']:.4f} rad/s")
+        if a.get("delay_margin") is not None:
+            lines.append(f"  delay margin {a['delay_margin']:.4g} s ({a['delay']['method']}"
+                         f"{', approximate' if not a['delay']['exact'] else ''})")
         for w in a.get("warnings", []):
             lines.append(f"  [yellow]warning[/]: {w}")
         for line in lines:
