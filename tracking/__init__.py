@@ -14,6 +14,7 @@ from tracking.base import (
     Tracker,
     TrackerOutput,
 )
+from tracking.own_state import FixParams, ImuParams, OwnStateFilter
 from tracking.point_mass import PointMassINDI, PointMassInversion, PointMassParams, limit_thrust_vector
 from tracking.quadrotor import (
     GeometricController,
@@ -31,11 +32,14 @@ __all__ = [
     "GRAVITY",
     "AltitudeHold",
     "BoolArray",
+    "FixParams",
     "FloatArray",
     "FullyActuatedVessel",
     "GeometricController",
     "GeometricGains",
     "HeadingGains",
+    "ImuParams",
+    "OwnStateFilter",
     "PlanarState",
     "PointMassINDI",
     "PointMassInversion",

@@ -18,9 +18,10 @@ import tracking as tr
 from guidance.laws import Law
 from testbed.config.dataclass_models import dataclass_from_model
 from testbed.config.schema import Scenario, VehicleSpec
-from testbed.config.timing import rates
+from testbed.config.timing import rates, whole_steps
 from testbed.errors import InputError
 from testbed.plants.vehicles.fleet import DEFAULT_ALTITUDE, Fleet, Group
+from testbed.plants.vehicles.own_state import OwnStateConfig
 from testbed.plugins.trackers import TrackerOptions, trackers_for
 from testbed.plugins.vehicles import VEHICLES
 from testbed.vehicles.base import scene_info
@@ -59,6 +60,25 @@ def group_kind(spec: VehicleSpec, field: str) -> Any:
         raise InputError(str(exc), field=f"{field}.model") from None
 
 
+def own_state_config(spec: VehicleSpec, field: str, kind: Any, dt: float, period: float) -> OwnStateConfig | None:
+    """The group's own-state estimate, checked (None: its trackers read the truth)."""
+    os = spec.own_state
+    if os is None or os.source == "truth":
+        return None
+    if not kind.flying:
+        raise InputError(f"an estimated own state is for flying vehicles; a {spec.vehicle} reads the truth",
+                         field=f"{field}.own_state.source")
+    fix_steps = whole_steps(1 / os.fixes.rate, dt, "position fix", f"{field}.own_state.fixes.rate")
+    ticks = os.imu.delay / period
+    if abs(ticks - round(ticks)) > 1e-6 * max(1.0, ticks):
+        raise InputError(f"the IMU delay {os.imu.delay:g} s is not a whole number of tracking periods "
+                         f"({period:g} s)", field=f"{field}.own_state.imu.delay")
+    ab, gb = os.imu.accel_bias, os.imu.gyro_bias
+    imu = tr.ImuParams(os.imu.accel_noise, (ab[0], ab[1], ab[2]), os.imu.accel_bias_walk, os.imu.bias_prior,
+                       os.imu.gyro_noise, (gb[0], gb[1], gb[2]), os.imu.delay)
+    return OwnStateConfig(imu, tr.FixParams(1 / os.fixes.rate, os.fixes.noise), fix_steps, round(ticks))
+
+
 def build_fleet(scn: Scenario, law: Law, n: int) -> Fleet | None:
     """The fleet of a vehicle scenario (None for the ideal plant)."""
     if not scn.groups:
@@ -93,7 +113,8 @@ def build_fleet(scn: Scenario, law: Law, n: int) -> Fleet | None:
                                       scn.tracking.altitude_damping)
         if law.order == 1:
             tracker = tr.VelocityLoop(tracker, scn.tracking.velocity_gain)
-        groups.append(Group(spec, vehicle, entry, agents, field, params, tracker, inner, kind))
+        own = own_state_config(spec, field, kind, scn.sim.dt, period)
+        groups.append(Group(spec, vehicle, entry, agents, field, params, tracker, inner, kind, own))
     missing = np.flatnonzero(owner < 0)
     if missing.size:
         raise InputError(f"agent {missing[0] + 1} is on no vehicle", field="plant")

@@ -23,6 +23,7 @@ from testbed.fields import (
     at_most_agents,
     non_negative_seed,
 )
+from testbed.config.own_state import OwnStateSpec
 from testbed.plugins.laws import LawParams
 
 Vector3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
@@ -204,6 +205,8 @@ class VehicleSpec(StrictModel):
     altitude: PositiveFloat | None = Field(None, description="flying vehicles in a planar formation: held altitude "
                                                              "[m] (default 2)")
     heading: Literal["hold", "velocity"] = Field("hold", description="yaw held at its start, or facing the velocity")
+    own_state: OwnStateSpec | None = Field(None, description="the trackers' own state: the truth (default) or an "
+                                                             "estimate from an IMU and position fixes")
 
     @property
     def params_model(self) -> Any:

@@ -9,6 +9,7 @@ import numpy as np
 
 from testbed.config.schema import VehicleSpec
 from testbed.config.timing import Rates
+from testbed.plants.vehicles.own_state import OwnStateConfig
 from testbed.plugins.trackers import TrackerEntry
 from testbed.plugins.vehicles import VehicleEntry
 from testbed.vehicles.base import SceneInfo
@@ -35,6 +36,7 @@ class Group:
     tracker: Any
     vehicle_tracker: Any
     kind: Any = None
+    own_state: OwnStateConfig | None = None  # None: the trackers read the truth
 
     @property
     def world_kind(self) -> Any:

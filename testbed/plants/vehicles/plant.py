@@ -26,6 +26,7 @@ from testbed.metrics.trace import ErrorTrace
 from testbed.plants.ideal.kernels import ErrorObserver, fast_rates
 from testbed.plants.ideal.plant import IdealPlant
 from testbed.plants.vehicles.fleet import Fleet, Group
+from testbed.plants.vehicles.own_state import GroupEstimator
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
 from testbed.plants.vehicles.world import build_world
 from tracking.rotations import yaw_quat
@@ -88,6 +89,7 @@ class VehiclePlant:
         self._max_err = np.zeros(n)
         self._sat_count = np.zeros(n)
         self._ticks = 0
+        self._estimators = self._make_estimators(rng)
         self._fast = [self._make_fast(group) for group in self.groups]
         self._fast_calls = self._bind_fast_calls()
         self._kin_index = self._kinematics_index()
@@ -105,7 +107,7 @@ class VehiclePlant:
     def _make_fast(self, group: Group) -> tuple[Any, np.ndarray] | None:
         """The compiled tick for a group that is a whole vehicle kind under 3-D second-order guidance."""
         kind = group.world_kind.name
-        if self.scenario.tracking.backend == "numpy":
+        if self.scenario.tracking.backend == "numpy" or group.own_state is not None:
             return None
         if self.m != 3 or self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
             return None
@@ -114,6 +116,20 @@ class VehiclePlant:
             return None
         # the kernel walks the kind's rows; row r is global agent world.agents(kind)[r]
         return ft, np.ascontiguousarray(self.world.agents(kind), dtype=np.int64)
+
+    def _make_estimators(self, rng: np.random.Generator) -> list[GroupEstimator | None]:
+        """The own-state filter of each group whose trackers use an estimate (numpy path)."""
+        if all(g.own_state is None for g in self.groups):
+            return [None] * len(self.groups)
+        est_rng = rng.spawn(1)[0]  # a child stream: the guidance's sensor noise draws do not move
+        out: list[GroupEstimator | None] = []
+        for group, rows in zip(self.groups, self._rows, strict=True):
+            if group.own_state is None:
+                out.append(None)
+                continue
+            st = _subset(self.world.read_state(group.world_kind.name), rows)
+            out.append(GroupEstimator(group.own_state, st, self.k_track * self.dt, est_rng))
+        return out
 
     def _bind_fast_calls(self) -> list[tuple[Any, tuple[Any, ...], tuple[Any, ...]]] | None:
         """When every group has a compiled tick: the kernel's arguments before and after the command,
@@ -199,7 +215,7 @@ class VehiclePlant:
         m = self.m
         ctrl_by_kind: dict[str, np.ndarray] = {}
         slow: list[np.ndarray] = []
-        for group, rows, fast in zip(self.groups, self._rows, self._fast, strict=True):
+        for group, rows, fast, est in zip(self.groups, self._rows, self._fast, self._estimators, strict=True):
             agents = group.agents
             if fast is not None:
                 ft, kind_agents = fast
@@ -212,6 +228,8 @@ class VehiclePlant:
             sub = _subset(st, rows) if len(rows) != st.position.shape[0] else st
             self.a_meas[agents] = sub.acceleration[:, :m]
             self.quat[agents] = sub.quat if hasattr(sub, "quat") else yaw_quat(sub.yaw)
+            if est is not None:
+                sub = est.estimate(sub, self.steps)
             cmd = self.command[agents]
             tracker = group.tracker
             if self.law.order == 1:
@@ -306,7 +324,27 @@ class VehiclePlant:
             "vehicles": [{"vehicle": g.spec.vehicle, "tracker": g.tracker_entry.name,
                           "agents": (g.agents + 1).tolist()} for g in self.groups],
             "mujoco_warnings": self.world.warnings(),
+            **self._own_state_summary(),
         }
+
+    def _own_state_summary(self) -> dict[str, object]:
+        """``own_state``: per agent (null on the truth) the estimate's errors, with the fix count."""
+        if all(e is None for e in self._estimators):
+            return {}
+        out: dict[str, Any] = {}
+        fixes = 0
+        for group, est in zip(self.groups, self._estimators, strict=True):
+            if est is None:
+                continue
+            fixes += est.fixes
+            for key, val in est.summary().items():
+                if isinstance(val, np.ndarray):
+                    full = out.setdefault(key, np.full((self.n, *val.shape[1:]), np.nan))
+                    full[group.agents] = val
+                else:
+                    out[key] = val
+        out["fixes"] = fixes
+        return {"own_state": out}
 
 
 def _subset(state: Any, rows: np.ndarray) -> Any:
