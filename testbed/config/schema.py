@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from testbed.config.own_state import OwnStateSpec
 from testbed.config.paths import parse_path
 from testbed.fields import (
     Finite,
@@ -23,7 +24,6 @@ from testbed.fields import (
     at_most_agents,
     non_negative_seed,
 )
-from testbed.config.own_state import OwnStateSpec
 from testbed.plugins.laws import LawParams
 
 Vector3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
