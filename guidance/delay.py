@@ -202,7 +202,7 @@ def crossing_frequencies(lin: DelayedLinearisation, *, samples: int = _SAMPLES) 
                     lo = mid
                 else:
                     hi = mid
-                if hi - lo <= 1e-14 * hi:
+                if hi - lo <= 1e-11 * hi:
                     break
             found.append(0.5 * (lo + hi))
         elif 0 < j and dist[j] < 1e-2 and dist[j] <= dist[j - 1] and dist[j] <= dist[j + 1]:
