@@ -29,7 +29,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from guidance.graph import FloatArray, Graph, relative_positions
-from guidance.rigidity import rigidity_matrix
+from guidance.rigidity import rigidity_matrix, trivial_motions
 
 # The crossing search solves one N-square generalised eigenproblem per frequency sample.
 CROSSING_MAX_SIZE = 80
@@ -89,7 +89,7 @@ def gradient_delay_margin(shape: FloatArray, graph: Graph, c1: float, c2: float,
     """Closed form for the gradient laws (second order: u = -c1 v - c2 B̄ D_z e; first: v = -c2 B̄ D_z e)."""
     lam = largest_gradient_eigenvalue(shape, graph)
     n, m = shape.shape
-    zero = m * (m + 1) // 2 if n > m else n * m - n * (n - 1) // 2
+    zero = trivial_motions(n, m)
     if lam <= 0:  # no edge: nothing couples the agents
         return DelayMargin(float("inf"), float("nan"), "closed-form", n * m)
     if order == 1:
@@ -148,24 +148,27 @@ def delayed_linearisation(shape: FloatArray, graph: Graph, c1: float, c2: float,
     return DelayedLinearisation(A0, A1)
 
 
-def _log_unit_distance(A0: FloatArray, A1: FloatArray, w: float) -> FloatArray:
-    """log|z| of the finite z with det(i w I - A0 - z A1) = 0 (infinite ones dropped)."""
+def _finite_z(A0: FloatArray, A1: FloatArray, w: float) -> tuple[FloatArray, FloatArray]:
+    """(alpha, beta) of the finite z = alpha / beta with det(i w I - A0 - z A1) = 0."""
     N = A0.shape[0]
-    ab = scipy.linalg.eigvals(1j * w * np.eye(N) - A0, A1.astype(complex), homogeneous_eigvals=True)
-    alpha, beta = ab
-    keep = np.abs(beta) > 1e-12 * np.maximum(np.abs(alpha), 1.0)
-    out: FloatArray = np.log(np.abs(alpha[keep])) - np.log(np.abs(beta[keep]))
+    alpha, beta = scipy.linalg.eigvals(1j * w * np.eye(N) - A0, A1.astype(complex), homogeneous_eigvals=True)
+    keep = np.abs(beta) > 1e-12 * np.maximum(np.abs(alpha), 1.0)  # A1 is singular: infinite z dropped
+    return alpha[keep], beta[keep]
+
+
+def _log_unit_distance(A0: FloatArray, A1: FloatArray, w: float) -> FloatArray:
+    """log|z| of the finite z at frequency w."""
+    alpha, beta = _finite_z(A0, A1, w)
+    out: FloatArray = np.log(np.abs(alpha)) - np.log(np.abs(beta))
     return out
 
 
 def _closest(A0: FloatArray, A1: FloatArray, w: float) -> tuple[float, complex]:
     """(min |log|z||, that z) at frequency w."""
-    N = A0.shape[0]
-    alpha, beta = scipy.linalg.eigvals(1j * w * np.eye(N) - A0, A1.astype(complex), homogeneous_eigvals=True)
-    keep = np.abs(beta) > 1e-12 * np.maximum(np.abs(alpha), 1.0)
-    if not keep.any():
+    alpha, beta = _finite_z(A0, A1, w)
+    if alpha.size == 0:
         return float("inf"), complex("nan")
-    z = alpha[keep] / beta[keep]
+    z = alpha / beta
     d = np.abs(np.log(np.abs(z)))
     j = int(np.argmin(d))
     return float(d[j]), complex(z[j])

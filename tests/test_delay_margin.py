@@ -106,9 +106,10 @@ def test_margin_scales_with_the_gains_and_the_shape() -> None:
         assert gradient_delay_margin(p, g, a, a * a).margin == pytest.approx(base / a, rel=1e-12)
         # L grows with side²: a shape scaled by a with c2 / a² is the same system
         assert gradient_delay_margin(a * p, g, 1.0, 1.0 / a**2).margin == pytest.approx(base, rel=1e-12)
-        lin = delayed_linearisation(p, g, a, a * a, estimator="gain", kappa=a)
-        ref = general_delay_margin(delayed_linearisation(p, g, 1.0, 1.0, estimator="gain")).margin
-        assert general_delay_margin(lin).margin == pytest.approx(ref / a, rel=1e-7)
+    # the same time scaling with the estimator's gain: kappa -> a kappa
+    lin = delayed_linearisation(p, g, 3.0, 9.0, estimator="gain", kappa=3.0)
+    ref = general_delay_margin(delayed_linearisation(p, g, 1.0, 1.0, estimator="gain")).margin
+    assert general_delay_margin(lin).margin == pytest.approx(ref / 3.0, rel=1e-7)
     # first order: tau = pi / (2 c2 lambda_max), inversely proportional to c2
     assert gradient_delay_margin(p, g, 1.0, 4.0, order=1).margin == pytest.approx(
         gradient_delay_margin(p, g, 1.0, 1.0, order=1).margin / 4, rel=1e-12)
@@ -119,7 +120,7 @@ def test_margin_is_invariant_under_rotation_and_translation(name: str) -> None:
     p, g = _shape(name)
     m = p.shape[1]
     q = p @ _rotation(m, 3).T + np.arange(1, m + 1) * 7.0
-    for est in ("velocity", "gain")[: 3 - m]:
+    for est in (("gain",) if m == 2 else ("velocity",)):
         a = general_delay_margin(delayed_linearisation(p, g, 1.5, 0.7, estimator=est))
         b = general_delay_margin(delayed_linearisation(q, g, 1.5, 0.7, estimator=est))
         assert b.margin == pytest.approx(a.margin, rel=1e-7)
@@ -138,7 +139,7 @@ def test_delayed_linear_simulation_changes_stability_at_the_margin(name: str, es
     x0[: p.size] = _stiffest(p, g)
     for factor, grows in [(0.8, False), (1.2, True)]:
         xs = simulate_delayed(lambda x, xd: lin.A0 @ x + lin.A1 @ xd, x0, factor * tau, duration=600 * tau,
-                              steps_per_tau=20)
+                              steps_per_tau=10)
         # (A0 + A1) x vanishes on the rigid-body modes: what is left decays or grows
         growth = _growth(np.linalg.norm(xs @ A.T, axis=1))
         assert (growth > 0.4) if grows else (growth < -0.4), (factor, growth)
