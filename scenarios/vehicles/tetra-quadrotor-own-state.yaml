@@ -3,8 +3,9 @@ description: >-
   Theorem est on rigid-body quadrotors whose trackers do not read the simulator's state: each
   fuses its IMU (accelerometer noise 0.05 m/s², a bias of about 0.1 m/s², 4 ms of latency; gyro
   noise and bias) with 50 Hz motion-capture fixes (1 cm noise) in a Kalman filter on position,
-  velocity and accelerometer bias. The filter learns the biases (to a few mm/s² in 10 s), its position error stays at a few
-  millimetres, and the shape converges as on the truth.
+  velocity and accelerometer bias, tracking at 250 Hz. The filter learns the biases (to a few
+  mm/s² in 10 s), its position error stays at a few millimetres, and the shape converges as on
+  the truth.
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 2.0}}
