@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from testbed.config.own_state import OwnStateSpec
 from testbed.config.paths import parse_path
 from testbed.fields import (
     Finite,
@@ -204,6 +205,8 @@ class VehicleSpec(StrictModel):
     altitude: PositiveFloat | None = Field(None, description="flying vehicles in a planar formation: held altitude "
                                                              "[m] (default 2)")
     heading: Literal["hold", "velocity"] = Field("hold", description="yaw held at its start, or facing the velocity")
+    own_state: OwnStateSpec | None = Field(None, description="the trackers' own state: the truth (default) or an "
+                                                             "estimate from an IMU and position fixes")
 
     @property
     def params_model(self) -> Any:
