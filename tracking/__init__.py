@@ -25,12 +25,15 @@ from tracking.quadrotor import (
     mixer_matrix,
 )
 from tracking.velocity_loop import AltitudeHold, VelocityLoop
-from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselParams
+from tracking.cybership import CyberShipParams, ThrusterLayout, thruster_layout
+from tracking.thrusters import allocate as allocate_thrusters
+from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselGains, VesselParams
 
 __all__ = [
     "GRAVITY",
     "AltitudeHold",
     "BoolArray",
+    "CyberShipParams",
     "FloatArray",
     "FullyActuatedVessel",
     "GeometricController",
@@ -44,13 +47,17 @@ __all__ = [
     "QuadrotorParams",
     "RigidBodyState",
     "State",
+    "ThrusterLayout",
     "Tracker",
     "TrackerOutput",
     "UnderactuatedVessel",
     "VelocityLoop",
+    "VesselGains",
     "VesselParams",
+    "allocate_thrusters",
     "allocation_matrix",
     "limit_thrust_vector",
     "mix",
     "mixer_matrix",
+    "thruster_layout",
 ]

@@ -1,6 +1,10 @@
-"""Tracking for surface vessels (surge u, sway v, yaw rate r) with a 3-DOF Fossen model.
+"""Tracking for surface vessels (surge u, sway v, yaw rate r) with a nominal 3-DOF Fossen model.
 
-Model (body frame, Fossen 2011, diagonal terms only):
+The trackers invert a *nominal* model from their own gains block (:class:`VesselGains`), which is
+deliberately not the plant (the plant is CyberShip II's full model, :mod:`tracking.cybership`);
+their generalised force is then allocated to the thrusters (:mod:`tracking.thrusters`).
+
+Nominal model (body frame, Fossen 2011, diagonal terms only):
     M nu' + C(nu) nu + D(nu) nu = tau,   M = diag(m, m, I_z),
     C(nu) nu = [-m v r, m u r, 0],        D(nu) nu = d_lin * nu + d_quad * |nu| * nu,
 with m the rigid mass plus an isotropic added mass (see models/vessel/README.md). Because M is
@@ -18,12 +22,15 @@ from typing import Literal
 import numpy as np
 
 from tracking.base import FloatArray, PlanarState, TrackerOutput, as_agents
+from tracking.cybership import CyberShipParams, ThrusterLayout, generalised_range, thruster_layout
 from tracking.rotations import wrap_angle
+from tracking.thrusters import allocate
 
 
 @dataclass(frozen=True)
 class VesselParams:
-    """Vessel; the defaults equal models/vessel/vessel.xml at density 1025 (CyberShip II numbers).
+    """A vessel's nominal model (what the trackers invert). The defaults are CyberShip II's diagonal
+    terms with one isotropic added mass and no cubic surge term (models/vessel/vessel.xml).
 
     mass: kg, rigid plus isotropic added mass. inertia_z: kg m^2, rigid plus added yaw inertia.
     linear_damping: (X_u, Y_v, N_r), N s/m, N s/m, N m s (positive = dissipative).
@@ -71,6 +78,29 @@ class HeadingGains:
     damping: float = field(default=3.0, metadata={"doc": "heading damping", "unit": "1/s", "ge": 0})
 
 
+@dataclass(frozen=True)
+class VesselGains(HeadingGains):
+    """Heading gains and the nominal model the vessel trackers invert (not the plant's)."""
+
+    mass: float = field(default=29.8, metadata={"doc": "nominal surge/sway mass", "unit": "kg", "gt": 0})
+    inertia_z: float = field(default=2.76, metadata={"doc": "nominal yaw inertia", "unit": "kg m^2", "gt": 0})
+    linear_damping: tuple[float, float, float] = field(
+        default=(0.72253, 0.88965, 1.9), metadata={"doc": "nominal (X_u, Y_v, N_r), dissipative > 0",
+                                                   "unit": "N s/m, N s/m, N m s", "ge": 0})
+    quadratic_damping: tuple[float, float, float] = field(
+        default=(1.32742, 36.47287, 0.75), metadata={"doc": "nominal (X_|u|u, Y_|v|v, N_|r|r)",
+                                                     "unit": "N s^2/m^2, N s^2/m^2, N m s^2", "ge": 0})
+
+    def nominal(self) -> VesselParams:
+        """The nominal model as VesselParams (its max_force unused: the thrusters bound the trackers)."""
+        return VesselParams(self.mass, self.inertia_z, self.linear_damping, self.quadratic_damping)
+
+
+def default_layout(fully_actuated: bool) -> ThrusterLayout:
+    """The thrusters of the default CyberShip II plant."""
+    return thruster_layout(CyberShipParams(), fully_actuated)
+
+
 def _heading_moment(params: VesselParams, gains: HeadingGains, state: PlanarState, heading: FloatArray) -> FloatArray:
     """Yaw moment (n,), N m: I_z r'_des + D_r(r), r'_des from the heading PD."""
     r = state.body_velocity[:, 2]
@@ -82,15 +112,15 @@ def _heading_moment(params: VesselParams, gains: HeadingGains, state: PlanarStat
 
 
 class FullyActuatedVessel:
-    """Model inversion for a fully actuated vessel; ctrl (n, 3) [surge N, sway N, yaw N m].
+    """Model inversion for a fully actuated vessel; ctrl (n, T) thruster thrusts, N.
 
-    tau_xy = m R(psi)^T a_des + D(nu)_xy; the (surge, sway) force is scaled (direction kept) into
-    its limits. Heading: desired_yaw (n,) if given, else ``heading`` mode "hold" (``hold_yaw``,
-    scalar or (n,) rad) or "velocity" (face the world velocity when faster than ``min_speed``,
-    else keep the current heading).
+    tau_xy = m R(psi)^T a_des + D(nu)_xy with the nominal model; the (surge, sway) force is scaled
+    (direction kept) into the generalised limits, the yaw moment clipped, and tau allocated to the
+    thrusters (``layout``). Heading: desired_yaw (n,) if given, else ``heading`` mode "hold"
+    (``hold_yaw``, scalar or (n,) rad) or "velocity" (face the world velocity when faster than
+    ``min_speed``, else keep the current heading).
     """
 
-    nu = 3
     dim = 2
 
     def __init__(
@@ -100,12 +130,16 @@ class FullyActuatedVessel:
         heading: Literal["hold", "velocity"] = "hold",
         hold_yaw: float | FloatArray = 0.0,
         min_speed: float = 0.05,
+        layout: ThrusterLayout | None = None,
     ) -> None:
-        self.params = params if params is not None else VesselParams()
+        self.layout = layout if layout is not None else default_layout(True)
+        self.params = params if params is not None else (gains.nominal() if isinstance(gains, VesselGains) else VesselGains().nominal())
         self.gains = gains if gains is not None else HeadingGains()
         self.heading = heading
         self.hold_yaw = hold_yaw
         self.min_speed = min_speed
+        self.nu = self.layout.n
+        self.range = generalised_range(self.layout)  # (low (3,), high (3,)) of X, Y, N
 
     def _desired_heading(self, state: PlanarState, desired_yaw: FloatArray | None) -> FloatArray:
         if desired_yaw is not None:
@@ -120,36 +154,38 @@ class FullyActuatedVessel:
     def command(
         self, desired_accel: FloatArray, state: PlanarState, desired_yaw: FloatArray | None = None
     ) -> TrackerOutput:
-        """Thrust and moment (n, 3) for desired world accelerations (n, 2), m/s^2."""
+        """Thruster thrusts (n, T) for desired world accelerations (n, 2), m/s^2."""
         p = self.params
         a = np.asarray(desired_accel, dtype=np.float64)
         c, s = np.cos(state.yaw), np.sin(state.yaw)
         a_body = np.stack([c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]], axis=1)
         damping = p.damping(state.body_velocity)
         force = p.mass * a_body + damping[:, :2]
-        limits = np.asarray(p.max_force[:2])
+        lo, hi = self.range
+        limits = np.where(force > 0.0, hi[:2], -lo[:2])
         with np.errstate(divide="ignore"):
             scale = np.min(np.where(np.abs(force) > limits, limits / np.abs(force), 1.0), axis=1)
         force *= scale[:, None]
         moment = _heading_moment(p, self.gains, state, self._desired_heading(state, desired_yaw))
-        moment_clipped = np.clip(moment, -p.max_force[2], p.max_force[2])
-        ctrl = np.column_stack([force, moment_clipped])
-        return TrackerOutput(ctrl=ctrl, saturated=(scale < 1.0) | (moment_clipped != moment))
+        moment_clipped = np.clip(moment, lo[2], hi[2])
+        thrust, cut = allocate(self.layout, np.column_stack([force, moment_clipped]))
+        return TrackerOutput(ctrl=thrust, saturated=(scale < 1.0) | (moment_clipped != moment) | cut)
 
 
 class UnderactuatedVessel:
-    """Surge force and yaw moment only; ctrl (n, 2) [surge N, yaw N m].
+    """Surge force and yaw moment only; ctrl (n, T) thruster thrusts (the stern pair), N.
 
     The heading follows the direction of (world velocity + lookahead * a_des) (lookahead in s);
     when that vector is shorter than ``min_speed`` m/s, it follows desired_yaw if given, else
-    the current heading. Sideslip left by a turn (sway velocity) is not steered out: it decays
-    with the sway damping (time constant m / Y_v, 33 s at low speed for the default vessel).
-    Surge force: m (a_des . b1) + D_u(u), the along-heading component of the desired acceleration
-    with damping compensation; the across-heading component is left to the turn. Yaw moment: PD
-    on the heading with damping compensation.
+    the current heading. When that direction is abaft the beam and the request decelerates along
+    the bow (a braking request), the hull keeps its line and the thrust reverses (the stern points
+    at the aim) instead of turning round. Sideslip left by a turn (sway velocity) is not steered
+    out: it decays with the sway damping. Surge force: m (a_des . b1) + D_u(u), the along-heading
+    component of the desired acceleration with damping compensation; the across-heading component
+    is left to the turn. Yaw moment: PD on the heading with damping compensation. Both are clipped
+    to the generalised limits and allocated to the thrusters.
     """
 
-    nu = 2
     dim = 2
 
     def __init__(
@@ -158,27 +194,35 @@ class UnderactuatedVessel:
         gains: HeadingGains | None = None,
         lookahead: float = 2.0,
         min_speed: float = 0.02,
+        layout: ThrusterLayout | None = None,
     ) -> None:
-        self.params = params if params is not None else VesselParams()
+        self.layout = layout if layout is not None else default_layout(False)
+        self.params = params if params is not None else (gains.nominal() if isinstance(gains, VesselGains) else VesselGains().nominal())
         self.gains = gains if gains is not None else HeadingGains()
         self.lookahead = lookahead
         self.min_speed = min_speed
+        self.nu = self.layout.n
+        self.range = generalised_range(self.layout)  # (low (3,), high (3,)) of X, Y, N
 
     def command(
         self, desired_accel: FloatArray, state: PlanarState, desired_yaw: FloatArray | None = None
     ) -> TrackerOutput:
-        """Surge force and yaw moment (n, 2) for desired world accelerations (n, 2), m/s^2."""
+        """Thruster thrusts (n, T) for desired world accelerations (n, 2), m/s^2."""
         p = self.params
         a = np.asarray(desired_accel, dtype=np.float64)
         aim = state.velocity + self.lookahead * a
+        c, s = np.cos(state.yaw), np.sin(state.yaw)
+        along = c * a[:, 0] + s * a[:, 1]
+        astern = (c * aim[:, 0] + s * aim[:, 1] < 0.0) & (along < 0.0)
+        aim = np.where(astern[:, None], -aim, aim)
         fallback = state.yaw if desired_yaw is None else as_agents(desired_yaw, state.n)
         heading = np.where(np.linalg.norm(aim, axis=1) > self.min_speed, np.arctan2(aim[:, 1], aim[:, 0]), fallback)
-        c, s = np.cos(state.yaw), np.sin(state.yaw)
         u = state.body_velocity[:, 0]
-        surge = p.mass * (c * a[:, 0] + s * a[:, 1]) + p.linear_damping[0] * u + p.quadratic_damping[0] * np.abs(u) * u
+        surge = p.mass * along + p.linear_damping[0] * u + p.quadratic_damping[0] * np.abs(u) * u
         moment = _heading_moment(p, self.gains, state, heading)
-        surge_clipped = np.clip(surge, -p.max_force[0], p.max_force[0])
-        moment_clipped = np.clip(moment, -p.max_force[2], p.max_force[2])
-        ctrl = np.column_stack([surge_clipped, moment_clipped])
-        saturated = (surge_clipped != surge) | (moment_clipped != moment)
-        return TrackerOutput(ctrl=ctrl, saturated=saturated)
+        lo, hi = self.range
+        surge_clipped = np.clip(surge, lo[0], hi[0])
+        moment_clipped = np.clip(moment, lo[2], hi[2])
+        thrust, cut = allocate(self.layout, np.column_stack([surge_clipped, np.zeros_like(surge), moment_clipped]))
+        saturated = (surge_clipped != surge) | (moment_clipped != moment) | cut
+        return TrackerOutput(ctrl=thrust, saturated=saturated)

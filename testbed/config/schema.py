@@ -254,6 +254,8 @@ class WorldSpec(StrictModel):
         "implicitfast", description="MuJoCo's integrator")
     density: NonNegFloat | None = Field(None, description="fluid density (default: the medium's) [kg/m^3]")
     viscosity: NonNegFloat | None = Field(None, description="fluid viscosity (default: the medium's) [Pa s]")
+    current: Annotated[list[Finite], Field(min_length=2, max_length=2)] = Field(
+        default_factory=lambda: [0.0, 0.0], description="steady water current acting on vessels, world (x, y) [m/s]")
 
 
 class RecordSpec(StrictModel):

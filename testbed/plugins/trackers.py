@@ -93,12 +93,14 @@ def _geometric_indi(params: Any, gains: tr.GeometricGains | None, options: Track
     return tr.QuadrotorINDI(params, gains, period=options.period, hold=options.hold)
 
 
-def _fully_actuated(params: tr.VesselParams, gains: tr.HeadingGains | None, options: TrackerOptions) -> Any:
-    return tr.FullyActuatedVessel(params, gains, heading=options.heading)
+def _fully_actuated(params: tr.CyberShipParams, gains: tr.VesselGains | None, options: TrackerOptions) -> Any:
+    g = gains if gains is not None else tr.VesselGains()
+    return tr.FullyActuatedVessel(g.nominal(), g, heading=options.heading, layout=tr.thruster_layout(params, True))
 
 
-def _underactuated(params: tr.VesselParams, gains: tr.HeadingGains | None, options: TrackerOptions) -> Any:
-    return tr.UnderactuatedVessel(params, gains)
+def _underactuated(params: tr.CyberShipParams, gains: tr.VesselGains | None, options: TrackerOptions) -> Any:
+    g = gains if gains is not None else tr.VesselGains()
+    return tr.UnderactuatedVessel(g.nominal(), g, layout=tr.thruster_layout(params, False))
 
 
 register_tracker("inversion", _inversion, vehicles=("point-mass",),
@@ -110,7 +112,8 @@ register_tracker("geometric", _geometric, vehicles=("quadrotor", "multirotor"), 
                              "rate fed forward, prioritised allocation")
 register_tracker("geometric-indi", _geometric_indi, vehicles=("quadrotor", "multirotor"), gains=tr.GeometricGains,
                  description="the geometric controller with an incremental thrust vector")
-register_tracker("fully-actuated", _fully_actuated, vehicles=("vessel",), gains=tr.HeadingGains,
-                 description="Fossen model inversion in the body frame, heading held or facing the velocity")
-register_tracker("underactuated", _underactuated, vehicles=("vessel-underactuated",), gains=tr.HeadingGains,
-                 description="heading and surge follow the desired acceleration")
+register_tracker("fully-actuated", _fully_actuated, vehicles=("vessel",), gains=tr.VesselGains,
+                 description="inversion of a nominal Fossen model (gains block) in the body frame, heading held "
+                             "or facing the velocity, thrust allocation")
+register_tracker("underactuated", _underactuated, vehicles=("vessel-underactuated",), gains=tr.VesselGains,
+                 description="heading and surge follow the desired acceleration (astern to brake), thrust allocation")

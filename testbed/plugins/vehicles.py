@@ -53,7 +53,7 @@ register_vehicle("quadrotor", QuadrotorKind(), description="1 kg X quadrotor, fr
                  "lag, thrust, reaction torque, rotor and fuselage drag, IMU")
 register_vehicle("multirotor", MultirotorKind(), description="any MJCF multirotor (plant.model: a file, or "
                  "crazyflie, hexarotor): N >= 4 rotors read from the model, its mass and inertia")
-register_vehicle("vessel", VesselKind(), description="3-DOF surface vessel (CyberShip II), linear and quadratic "
-                 "damping, thrust limits")
-register_vehicle("vessel-underactuated", UnderactuatedVesselKind(), description="the same vessel with surge force "
-                 "and yaw moment only")
+register_vehicle("vessel", VesselKind(), description="3-DOF surface vessel, CyberShip II's full model (added "
+                 "mass, cubic surge, couplings, x_g, Munk moment), four lagged thrusters, currents")
+register_vehicle("vessel-underactuated", UnderactuatedVesselKind(), description="the same vessel with the stern "
+                 "propellers only (surge force and yaw moment)")

@@ -33,7 +33,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from testbed.vehicles.base import MODELS_DIR, FloatArray, KindIndex, SceneInfo
+from testbed.vehicles.base import MODELS_DIR, FloatArray, KindIndex, SceneInfo, fluid_guard
 from tracking import GeometricGains, RigidBodyState
 from tracking.multirotor import MultirotorOptions, MultirotorParams
 from tracking.rotations import yaw_quat
@@ -318,10 +318,7 @@ def strip_rotors(spec: mujoco.MjSpec, model: MultirotorModel, scene: SceneInfo) 
             spec.delete(geom)
     for geom in spec.geoms:
         geom.fluid_ellipsoid = 0
-    if scene.density <= 0 and scene.viscosity <= 0:
-        return
-    body.add_geom(name="fluid_off", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[1e-4, 0, 0], mass=0.0,
-                  contype=0, conaffinity=0, group=4, fluid_ellipsoid=1, fluid_coefs=[0, 0, 0, 0, 0])
+    fluid_guard(body, scene)
 
 
 class MultirotorKind:

@@ -1,8 +1,14 @@
-"""Surface vessels (CyberShip II numbers): planar joints x, y, yaw; body-frame thrusters.
+"""Surface vessels: CyberShip II's full model (:class:`tracking.CyberShipParams`) on planar joints.
 
-Ctrl layouts: ``vessel`` force_surge (N), force_sway (N), moment_yaw (N m); ``vessel-underactuated``
-force_surge (N), moment_yaw (N m), body frame. How the Fossen damping of
-:class:`tracking.VesselParams` is realised in MuJoCo is :func:`vessel_hydrodynamics`.
+In a world, a vessel is MuJoCo's bare hull (rigid mass and yaw inertia on slide x, slide y, hinge
+yaw; no MuJoCo actuators, damping or fluid forces): its thrusters and hydrodynamics are applied
+per physics step by the compiled hull kernel (:mod:`testbed.plants.vehicles.hulls`). Ctrl
+layouts (thruster thrusts, N): ``vessel`` stern_port, stern_starboard, bow_tunnel, stern_tunnel;
+``vessel-underactuated`` stern_port, stern_starboard.
+
+The standalone MJCF files (models/vessel/) realise a diagonal approximation with MuJoCo's own
+elements for viewing or use without the testbed; :func:`vessel_hydrodynamics` computes their
+numbers from :class:`tracking.VesselParams`.
 """
 
 from __future__ import annotations
@@ -14,8 +20,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from testbed.vehicles.base import MODELS_DIR, ROOT_BODY, FloatArray, KindIndex, SceneInfo
-from tracking import PlanarState, VesselParams
+from testbed.vehicles.base import MODELS_DIR, ROOT_BODY, FloatArray, KindIndex, SceneInfo, fluid_guard
+from tracking import CyberShipParams, PlanarState, ThrusterLayout, VesselParams, thruster_layout
 
 
 @dataclass(frozen=True)
@@ -82,47 +88,49 @@ def vessel_hydrodynamics(params: VesselParams, density: float, viscosity: float 
 
 
 class VesselKind:
-    """The fully actuated vessel (surge, sway and yaw thrusters)."""
+    """The fully actuated vessel (stern pair, bow and stern tunnel thrusters)."""
 
     name = "vessel"
-    params_type = VesselParams
+    params_type = CyberShipParams
     mjcf = MODELS_DIR / "vessel" / "vessel.xml"
     medium = "sea"
     planar = True
     flying = False
+    uses_fluid = False  # the hull kernel computes the hydrodynamics
+    fully_actuated = True
     joints = ("x", "y", "yaw")
-    actuators: tuple[str, ...] = ("force_surge", "force_sway", "moment_yaw")
-    sensors = ("imu_acc",)
+    actuators: tuple[str, ...] = ("stern_port", "stern_starboard", "bow_tunnel", "stern_tunnel")
+    sensors: tuple[str, ...] = ()
 
-    def check(self, params: VesselParams, scene: SceneInfo) -> None:
-        vessel_hydrodynamics(params, scene.density, scene.viscosity)
+    def check(self, params: CyberShipParams, scene: SceneInfo) -> None:
+        params.check()
 
-    def apply(self, spec: mujoco.MjSpec, params: VesselParams, scene: SceneInfo) -> None:
-        h = vessel_hydrodynamics(params, scene.density, scene.viscosity)
+    def apply(self, spec: mujoco.MjSpec, params: CyberShipParams, scene: SceneInfo) -> None:
+        for act in list(spec.actuators):
+            spec.delete(act)
+        for item in list(spec.sensors):
+            spec.delete(item)
         body = spec.body(ROOT_BODY)
-        body.mass = h.body_mass
-        body.inertia = list(h.body_inertia)
-        spec.joint("x").armature = h.slide_armature
-        spec.joint("y").armature = h.slide_armature
-        yaw = spec.joint("yaw")
-        yaw.armature = h.yaw_armature
-        yaw.damping = [h.yaw_damping[0], h.yaw_damping[1], 0.0]
-        for name, kv in (("damper_surge", h.damper[0]), ("damper_sway", h.damper[1])):
-            act = spec.actuator(name)
-            bias = np.array(act.biasprm)
-            bias[2] = -kv
-            act.biasprm = bias
-        limits = {"force_surge": params.max_force[0], "force_sway": params.max_force[1],
-                  "moment_yaw": params.max_force[2]}
-        for name in self.actuators:
-            spec.actuator(name).ctrlrange = [-limits[name], limits[name]]
+        body.mass = params.mass
+        # Ixx, Iyy only keep the body valid (no roll or pitch joint)
+        body.inertia = [params.inertia_z, params.inertia_z, params.inertia_z]
+        body.ipos = [0.0, 0.0, 0.0]
+        for name in self.joints:
+            joint = spec.joint(name)
+            joint.armature = 0.0
+            joint.damping = [0.0, 0.0, 0.0]
+        fluid_guard(body, scene)
+
+    def hull_layout(self, params: CyberShipParams) -> ThrusterLayout:
+        """The thrusters the hull kernel drives (the ctrl layout)."""
+        return thruster_layout(params, self.fully_actuated)
 
     def initial_state(self, p0: FloatArray, v0: FloatArray, yaw0: FloatArray) -> tuple[FloatArray, FloatArray]:
         n = p0.shape[0]
         return (np.column_stack([np.zeros((n, 2)), yaw0]),  # slide joints: offsets from the base
                 np.column_stack([v0[:, :2], np.zeros(n)]))
 
-    def hover_ctrl(self, params: VesselParams) -> None:
+    def hover_ctrl(self, params: CyberShipParams) -> None:
         return None
 
     def read_state(self, data: mujoco.MjData, index: KindIndex, gravity: FloatArray) -> PlanarState:
@@ -133,12 +141,13 @@ class VesselKind:
         body_velocity = np.stack(
             [c * qvel[:, 0] + s * qvel[:, 1], -s * qvel[:, 0] + c * qvel[:, 1], qvel[:, 2]], axis=1
         )
+        forces = data.actuator_force if index.forces is None else index.forces
         return PlanarState(
             position=index.base[:, :2] + qpos[:, :2],
             yaw=yaw,
             body_velocity=body_velocity,
             acceleration=data.qacc[index.qvel[:, :2]],
-            actuator_force=data.actuator_force[index.ctrl],
+            actuator_force=forces[index.ctrl],
         )
 
     def positions(self, data: mujoco.MjData, index: KindIndex) -> FloatArray:
@@ -152,14 +161,16 @@ class VesselKind:
         out[:, :2] = data.qvel[index.qvel[:, :2]]
         return out
 
-    def acceleration_limits(self, params: VesselParams, tracker: Any) -> tuple[float, float]:
-        a = params.max_force[0] / params.mass
+    def acceleration_limits(self, params: CyberShipParams, tracker: Any) -> tuple[float, float]:
+        layout = thruster_layout(params, self.fully_actuated)
+        a = float(layout.high[layout.direction[:, 0] > 0].sum()) / float(params.mass_matrix()[0, 0])
         return a, a
 
 
 class UnderactuatedVesselKind(VesselKind):
-    """The same hull with surge force and yaw moment only."""
+    """The same hull with the stern pair only (surge force and yaw moment)."""
 
     name = "vessel-underactuated"
     mjcf = MODELS_DIR / "vessel" / "vessel_underactuated.xml"
-    actuators = ("force_surge", "moment_yaw")
+    fully_actuated = False
+    actuators = ("stern_port", "stern_starboard")

@@ -63,7 +63,7 @@ class VehiclePlant:
         self.world = build_world(
             list(zip(kinds, params_of, strict=True)), p3, v3, medium=fleet.medium, timestep=self.dt,
             integrator=scn.world.integrator, collide=scn.world.collide, wind=tuple(self.wind),
-            density=scn.world.density, viscosity=scn.world.viscosity,
+            density=scn.world.density, viscosity=scn.world.viscosity, current=tuple(scn.world.current),
         )
         # rows of each group inside its kind's arrays (the world indexes by kind)
         self._rows = []

@@ -1,4 +1,4 @@
-"""Rotor-level physics of every multirotor in a world, integrated per physics step in compiled code.
+"""Per-step wrenches of every body in a world (multirotors' rotors, vessels' hulls), in compiled code.
 
 MuJoCo's site-transmission actuators cost O(nv) each (their Jacobians), so a world of n rotor
 vehicles stepped through actuators costs O(n^2) per step. Here the rotors are not MuJoCo actuators:
@@ -13,6 +13,10 @@ cost stays linear in n.
 Commands are per-rotor thrust commands (N), converted to speed commands sqrt(f / k_f); the
 measured thrusts (k_f w^2 with the ground-effect factor) are what a vehicle's ``actuator_force``
 reports.
+
+Vessels take the same path: the same compiled loop calls the hull kernel
+(:mod:`testbed.plants.vehicles.hulls`: thruster lag, CyberShip II's hydrodynamics, currents) for
+every vessel before each step, so a mixed fleet of rotors and hulls runs in one loop.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ import mujoco
 import numpy as np
 
 from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.plants.vehicles.hulls import HullAgent, hull_arrays, hull_wrench, hull_wrench_py
 from tracking.multirotor import GROUND_EFFECT_MIN_HEIGHT, JET_SPREADING_RATE, MultirotorParams
 
 if HAVE_NUMBA:
@@ -82,14 +87,16 @@ class RotorAgent:
 
 
 class RotorBank:
-    """The rotors of all multirotors of a world, flattened (R rotors in all).
+    """The rotors of all multirotors of a world, flattened (R rotors in all), and the thrusters of
+    all its vessels (hulls, T thrusters in all).
 
     command: (R,) thrust commands, N (what trackers write). speed: (R,) rad/s. thrust: (R,) N,
-    measured at the last step. ``first``: (n + 1,) each agent's first rotor.
+    measured at the last step. ``first``: (n + 1,) each agent's first rotor. hull_command,
+    hull_thrust: (T,) the thrusters' commands and thrusts, N. current: (2,) world m/s, the water's.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, agents: Sequence[RotorAgent],
-                 density: float) -> None:
+                 density: float, hulls: Sequence[HullAgent] = (), current: Sequence[float] = (0.0, 0.0)) -> None:
         self.model, self.data = model, data
         n = len(agents)
         counts = [a.params.n_rotors for a in agents]
@@ -118,13 +125,20 @@ class RotorBank:
         self.density = float(density)
         self.downwash = bool(self.agent_int[:, 4].any()) if n else False
         self.agents = tuple(agents)
+        self.hulls = tuple(hulls)
+        self.hull_int, self.hull_float, self.thruster, self.hull_first = hull_arrays(self.hulls, dt)
+        self.hull_command = np.zeros(self.thruster.shape[0])
+        self.hull_thrust = np.zeros(self.thruster.shape[0])
+        self.current = np.asarray(current, dtype=np.float64).reshape(2).copy()
         self._initial: tuple[np.ndarray, np.ndarray] | None = None
         self._step: Callable[[int], None] = self._bind()
 
     def _bind(self) -> Callable[[int], None]:
         d, m = self.data, self.model
         args = (d.qpos, d.qvel, d.xfrc_applied, m.opt.wind, self.agent_int, self.agent_float, self.first,
-                self.rotor, self.command, self.speed, self.thrust, self.air, self.density, self.downwash)
+                self.rotor, self.command, self.speed, self.thrust, self.air, self.density, self.downwash,
+                self.current, self.hull_int, self.hull_float, self.thruster, self.hull_first, self.hull_command,
+                self.hull_thrust)
         if HAVE_NUMBA and MJ_STEP is not None:
             fn, maddr, daddr = MJ_STEP, m._address, d._address
 
@@ -133,10 +147,13 @@ class RotorBank:
             return step
         # no compiled stepping (numba or the library missing): the same kernel, mj_step from Python
         wrench = _wrench if HAVE_NUMBA else _wrench_py
+        hull = hull_wrench if HAVE_NUMBA else hull_wrench_py
+        rotor_args, hull_args = args[:14], (d.qpos, d.qvel, d.xfrc_applied, *args[14:])
 
         def step_slow(nstep: int) -> None:
             for _ in range(nstep):
-                wrench(*args)
+                wrench(*rotor_args)
+                hull(*hull_args, 1.0)
                 mujoco.mj_step(m, d)
         return step_slow
 
@@ -151,6 +168,8 @@ class RotorBank:
     def reset(self) -> None:
         if self._initial is not None:
             self.speed[:], self.command[:] = self._initial
+        self.hull_command[:] = 0.0
+        self.hull_thrust[:] = 0.0
         self.refresh()
 
     def refresh(self) -> None:
@@ -159,6 +178,9 @@ class RotorBank:
         fn = _wrench if HAVE_NUMBA else _wrench_py
         fn(d.qpos, d.qvel, d.xfrc_applied, m.opt.wind, self.agent_int, self.agent_float, self.first, self.rotor,
            self.command, self.speed, self.thrust, self.air, self.density, self.downwash, 0.0)
+        hull = hull_wrench if HAVE_NUMBA else hull_wrench_py
+        hull(d.qpos, d.qvel, d.xfrc_applied, self.current, self.hull_int, self.hull_float, self.thruster,
+             self.hull_first, self.hull_command, self.hull_thrust, 0.0)
 
     def step(self, nstep: int) -> None:
         """``nstep`` physics steps, each: rotor speeds, wrenches, mj_step."""
@@ -300,9 +322,12 @@ def _wrench_py(qpos: np.ndarray, qvel: np.ndarray, xfrc: np.ndarray, wind: np.nd
 def _advance_py(fn: int, maddr: int, daddr: int, nstep: int, qpos: np.ndarray, qvel: np.ndarray, xfrc: np.ndarray,
                 wind: np.ndarray, ai: np.ndarray, af: np.ndarray, first: np.ndarray, rot_p: np.ndarray,
                 command: np.ndarray, speed: np.ndarray, thrust: np.ndarray, air: np.ndarray, density: float,
-                downwash: bool) -> None:
+                downwash: bool, current: np.ndarray, hi: np.ndarray, hf: np.ndarray, thr: np.ndarray,
+                hfirst: np.ndarray, hcommand: np.ndarray, hthrust: np.ndarray) -> None:
+    """``nstep`` physics steps, each: every rotor's and every hull's wrench, then mj_step."""
     for _ in range(nstep):
         _wrench_k(qpos, qvel, xfrc, wind, ai, af, first, rot_p, command, speed, thrust, air, density, downwash, 1.0)
+        _hull_k(qpos, qvel, xfrc, current, hi, hf, thr, hfirst, hcommand, hthrust, 1.0)
         _call_step(fn, maddr, daddr)  # type: ignore[call-arg]
 
 
@@ -312,10 +337,12 @@ if HAVE_NUMBA:
     _downwash_k: Any = numba.njit(cache=True)(_downwash)
     _wrench: Any = numba.njit(cache=True)(_wrench_py)
     _wrench_k: Any = _wrench
+    _hull_k: Any = hull_wrench
     _advance: Any = numba.njit(cache=True)(_advance_py)
 else:  # pragma: no cover - numba is a dependency; kept importable without it
     _quat_rot_k = quat_rot
     _downwash_k = _downwash
     _wrench = _wrench_py
     _wrench_k = _wrench_py
+    _hull_k = hull_wrench_py
     _advance = _advance_py

@@ -26,6 +26,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from testbed.plants.vehicles.hulls import HullAgent
 from testbed.plants.vehicles.rotors import RotorAgent, RotorBank
 from testbed.plugins.vehicles import VEHICLES
 from testbed.vehicles.base import (
@@ -190,10 +191,14 @@ class World:
         return out
 
     def set_wind(self, wind: Sequence[float] | FloatArray) -> None:
-        """Set the medium's velocity (3,) m/s. It enters every fluid force: the drag of flying
-        vehicles, and for vessels the quadratic hydrodynamic damping (as a current), but not their
-        linear damping."""
+        """Set the air's velocity (3,) m/s: the drag of flying vehicles (vessels see the current,
+        :meth:`set_current`, not the wind)."""
         self.model.opt.wind[:] = np.asarray(wind, dtype=np.float64)
+
+    def set_current(self, current: Sequence[float] | FloatArray) -> None:
+        """Set the water current (2,) world m/s that the vessels' hydrodynamics see."""
+        if self.rotors is not None:
+            self.rotors.current[:] = np.asarray(current, dtype=np.float64)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warning counters by name (e.g. {"mjWARN_BADQACC": 0, ...})."""
@@ -238,6 +243,7 @@ def build_world(
     viscosity: float | None = None,
     initial_yaw: FloatArray | Sequence[float] | None = None,
     hover_start: bool = True,
+    current: Sequence[float] = (0.0, 0.0),
 ) -> World:
     """Compile a world of ``len(agents)`` vehicles in ``medium`` ("air" or "sea").
 
@@ -247,7 +253,7 @@ def build_world(
     the hull, normally 0). initial_yaw: (n,) rad (point masses ignore it). density, viscosity:
     medium values (None: the scene's). hover_start: flying vehicles start with thrust and actuator
     state at hover. collide: let agents touch each other (flying agents always touch world geoms
-    such as the floor, vessels never do).
+    such as the floor, vessels never do). current: (2,) world m/s, the water's (vessels only).
     """
     n = len(agents)
     p0 = np.asarray(initial_positions, dtype=np.float64).reshape(n, 3)
@@ -300,10 +306,20 @@ def build_world(
     index: dict[str, KindIndex] = {}
     rotor_agents: list[RotorAgent] = []
     rotor_hover: list[FloatArray] = []
+    hull_agents: list[HullAgent] = []
     for name in dict.fromkeys(kinds_of_agents):
         ids = np.array([i for i, k in enumerate(kinds_of_agents) if k == name], dtype=np.intp)
-        index[name] = kind_index(model, objects[name], ids, rotor_offset=sum(h.shape[0] for h in rotor_hover))
         rotor_kind: Any = objects[name]
+        offset = (sum(h.layout.n for h in hull_agents) if hasattr(rotor_kind, "hull_layout")
+                  else sum(h.shape[0] for h in rotor_hover))
+        index[name] = kind_index(model, objects[name], ids, rotor_offset=offset)
+        if hasattr(rotor_kind, "hull_layout"):
+            ix = index[name]
+            for row, a in enumerate(ids):
+                b = int(ix.body[row])
+                hull_agents.append(HullAgent(b, int(ix.qpos[row, 0]), int(ix.qvel[row, 0]), resolved[a],
+                                             rotor_kind.hull_layout(resolved[a]), float(model.body_mass[b]),
+                                             float(model.body_inertia[b, 2])))
         if hasattr(rotor_kind, "vehicle_params"):
             ix = index[name]
             for row, a in enumerate(ids):
@@ -311,11 +327,15 @@ def build_world(
                 rotor_agents.append(RotorAgent(int(ix.body[row]), int(ix.qpos[row, 0]), int(ix.qvel[row, 0]), vp,
                                                np.asarray(rotor_kind.rotor_agent_com(resolved[a]), dtype=np.float64)))
                 rotor_hover.append(vp.hover_thrusts() if hover_start else np.zeros(vp.n_rotors))
-    rotors = RotorBank(model, data, rotor_agents, info.density) if rotor_agents else None
+    rotors = (RotorBank(model, data, rotor_agents, info.density, hull_agents, current)
+              if rotor_agents or hull_agents else None)
     if rotors is not None:
         for name in index:
             if hasattr(objects[name], "vehicle_params"):
                 index[name] = dataclasses.replace(index[name], commands=rotors.command, forces=rotors.thrust)
+            elif hasattr(objects[name], "hull_layout"):
+                index[name] = dataclasses.replace(index[name], commands=rotors.hull_command,
+                                                  forces=rotors.hull_thrust)
 
     for name, ix in index.items():
         kind, k = objects[name], ix.agents
@@ -328,10 +348,12 @@ def build_world(
         if hover and all(h is not None for h in hover):
             data.ctrl[ix.ctrl] = np.stack(hover)  # type: ignore[arg-type]
             data.act[model.actuator_actadr[ix.ctrl]] = np.stack(hover)  # type: ignore[arg-type]
-    if rotors is not None:
+    if rotor_agents and rotors is not None:
         thrust = np.concatenate(rotor_hover)
         kf = rotors.rotor[:, 6]
         rotors.set_hover(np.clip(np.sqrt(thrust / kf), rotors.rotor[:, 8], rotors.rotor[:, 9]), thrust)
+    elif rotors is not None:
+        rotors.refresh()
     mujoco.mj_forward(model, data)
     initial = (data.qpos.copy(), data.qvel.copy(), data.act.copy(), data.ctrl.copy())
     return World(model=model, data=data, spec=scene, kinds_of_agents=kinds_of_agents, params=tuple(resolved),
@@ -341,9 +363,9 @@ def build_world(
 
 def kind_index(model: mujoco.MjModel, kind: VehicleKind, agents: IntArray, rotor_offset: int = 0) -> KindIndex:
     """Index arrays of the agents ``agents`` (all of ``kind``) in a compiled model. A kind with
-    compiled rotors (``vehicle_params``) has no MuJoCo actuators: its ctrl rows number its rotors
-    consecutively from ``rotor_offset`` in the world's RotorBank."""
-    rotor_kind = hasattr(kind, "vehicle_params")
+    compiled rotors (``vehicle_params``) or hull (``hull_layout``) has no MuJoCo actuators: its ctrl
+    rows number its rotors (thrusters) consecutively from ``rotor_offset`` in the world's RotorBank."""
+    rotor_kind = hasattr(kind, "vehicle_params") or hasattr(kind, "hull_layout")
     root = getattr(kind, "root_body", ROOT_BODY)
     qpos_rows: list[list[int]] = []
     qvel_rows: list[list[int]] = []
