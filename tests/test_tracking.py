@@ -15,6 +15,7 @@ from scipy.optimize import curve_fit
 from testbed.plants.vehicles.world import World, build_world
 from tracking import (
     AltitudeHold,
+    CyberShipParams,
     FullyActuatedVessel,
     GeometricController,
     PlanarState,
@@ -366,8 +367,16 @@ def test_velocity_loop_point_mass_converges_at_its_gain() -> None:
     assert not log["sat"].any()
 
 
+# A plant equal to the trackers' default nominal model: CyberShip II's diagonal terms, one isotropic
+# added mass, no cubic surge, no couplings, x_g = 0, thrusters without lag; the trackers invert it exactly.
+NOMINAL_PLANT = CyberShipParams(
+    x_g=0.0, added_mass=(-6.0, -6.0, 0.0, 0.0, -1.0), surge_damping=(-0.72253, -1.32742, 0.0),
+    sway_damping=(-0.88965, -36.47287, 0.0, 0.0, 0.0, 0.0), yaw_damping=(0.0, 0.0, 0.0, -1.9, 0.0, -0.75),
+    time_constant=1e-9)
+
+
 def vessel_world(kind: str, yaw: float = 0.0) -> World:
-    return build_world([(kind, None)], [[0, 0, 0]], medium="sea", initial_yaw=[yaw])
+    return build_world([(kind, NOMINAL_PLANT)], [[0, 0, 0]], medium="sea", initial_yaw=[yaw])
 
 
 def test_fully_actuated_vessel_tracks_a_world_frame_acceleration() -> None:
@@ -424,5 +433,5 @@ def test_vessel_velocity_loop_holds_speed_against_damping() -> None:
     run_loop(world, "vessel", lambda t, s: loop.command(v_des, s), 30.0, every=5)
     s = world.read_planar_state("vessel")
     assert s.body_velocity[0, 0] == pytest.approx(1.2, rel=1e-3)
-    surge = float(s.actuator_force[0, 0])
+    surge = float(s.actuator_force[0, :2].sum())  # the stern pair
     assert surge == pytest.approx(float(p.damping(np.array([[1.2, 0.0, 0.0]]))[0, 0]), rel=1e-3)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from testbed.plants.vehicles.world import build_world, kind_of
-from testbed.vehicles.vessel import vessel_hydrodynamics
-from tracking import PointMassParams, QuadrotorParams, VesselParams
+from tracking import CyberShipParams, PointMassParams, QuadrotorParams
+from tracking.cybership import steady_surge_speed
 from tracking.rotations import quat_to_rotmat
 
 MIXED = [
@@ -37,9 +37,13 @@ def test_agents_attach_with_prefixes_in_order() -> None:
     assert world.kinds == ("point-mass", "quadrotor", "vessel", "vessel-underactuated")
     np.testing.assert_array_equal(world.agents("quadrotor"), [1, 4])
     np.testing.assert_array_equal(world.agents("vessel"), [2, 6])
-    assert model.nu == sum(len(kind_of(k).actuators) for k, _ in MIXED if k != "quadrotor") + 2 * 3  # + dampers
+    assert model.nu == 2 * 3  # the point masses' thrust vectors; rotors and thrusters are compiled
     assert world.rotors is not None and world.rotors.command.shape == (2 * 4,)
     np.testing.assert_array_equal(world.index["quadrotor"].ctrl, [[0, 1, 2, 3], [4, 5, 6, 7]])
+    # thrusters numbered per kind in the hull bank: two 4-thruster hulls, then one with the stern pair
+    assert world.rotors.hull_command.shape == (2 * 4 + 2,)
+    np.testing.assert_array_equal(world.index["vessel"].ctrl, [[0, 1, 2, 3], [4, 5, 6, 7]])
+    np.testing.assert_array_equal(world.index["vessel-underactuated"].ctrl, [[8, 9]])
     np.testing.assert_allclose(world.positions(), MIXED_P0)
 
 
@@ -87,7 +91,7 @@ def test_flying_agents_still_land_on_the_floor() -> None:
 
 def test_vessels_never_touch_the_air_floor() -> None:
     world = build_world([("vessel", None)], [[0, 0, 0]], medium="air")
-    world.write_ctrl("vessel", np.array([[4.0, 0.0, 0.0]]))
+    world.write_ctrl("vessel", np.array([[2.0, 2.0, 0.0, 0.0]]))
     world.step(500)
     assert world.data.ncon == 0
     assert world.read_planar_state("vessel").body_velocity[0, 0] > 0.05
@@ -105,8 +109,11 @@ def test_read_state_matches_mujoco_after_stepping() -> None:
     for kind in world.kinds:
         nu = len(kind_of(kind).actuators)
         n = world.agents(kind).shape[0]
-        lo = world.model.actuator_ctrlrange[world.index[kind].ctrl, 0]
-        hi = world.model.actuator_ctrlrange[world.index[kind].ctrl, 1]
+        if world.index[kind].commands is None:
+            lo = world.model.actuator_ctrlrange[world.index[kind].ctrl, 0]
+            hi = world.model.actuator_ctrlrange[world.index[kind].ctrl, 1]
+        else:  # compiled rotors or thrusters: commands in newtons
+            lo, hi = np.zeros((n, nu)), np.ones((n, nu))
         world.write_ctrl(kind, lo + (hi - lo) * rng.uniform(0.3, 0.7, size=(n, nu)))
     world.step(200)
     d = world.data
@@ -119,12 +126,12 @@ def test_read_state_matches_mujoco_after_stepping() -> None:
             rot = d.xmat[ix.body].reshape(-1, 3, 3)
             np.testing.assert_allclose(np.cos(s.yaw), rot[:, 0, 0], atol=1e-12)  # type: ignore[union-attr]
             np.testing.assert_allclose(np.sin(s.yaw), rot[:, 1, 0], atol=1e-12)  # type: ignore[union-attr]
-            # body velocity equals the velocimeter/gyro at the current state
+            # body velocity equals MuJoCo's body-frame velocity of the hull at the current state
             mujoco.mj_forward(world.model, d)
-            for row, agent in enumerate(ix.agents):
-                vel = d.sensor(f"a{agent}/imu_vel").data
-                gyro = d.sensor(f"a{agent}/imu_gyro").data
-                np.testing.assert_allclose(s.body_velocity[row], [vel[0], vel[1], gyro[2]], atol=1e-12)  # type: ignore[union-attr]
+            for row, body in enumerate(ix.body):
+                res = np.zeros(6)
+                mujoco.mj_objectVelocity(world.model, d, mujoco.mjtObj.mjOBJ_BODY, int(body), res, 1)
+                np.testing.assert_allclose(s.body_velocity[row], [res[3], res[4], res[2]], atol=1e-12)  # type: ignore[union-attr]
         else:
             np.testing.assert_allclose(s.quat, d.xquat[ix.body], atol=1e-12)  # type: ignore[union-attr]
             np.testing.assert_allclose(world.velocities()[ix.agents], s.velocity, atol=1e-12)
@@ -186,13 +193,8 @@ def test_params_override_the_mjcf_defaults() -> None:
         rotor_time_constant=0.04,
         drag_coefficient=0.03,
     )
-    ves = VesselParams(
-        mass=18.0,
-        inertia_z=1.2,
-        linear_damping=(1.0, 2.0, 0.5),
-        quadratic_damping=(2.0, 20.0, 0.4),
-        max_force=(5.0, 2.0, 1.0),
-    )
+    ves = CyberShipParams(mass=18.0, inertia_z=1.2, surge_damping=(-1.0, -2.0, -4.0), stern_thrust=(-1.0, 2.5),
+                          time_constant=0.2)
     world = build_world(
         [("point-mass", pm), ("quadrotor", quad), ("vessel", ves)],
         [[0, 0, 2], [1, 0, 2], [0, 3, 0]],
@@ -222,30 +224,30 @@ def test_params_override_the_mjcf_defaults() -> None:
     np.testing.assert_allclose(bank.rotor[:, 6] * bank.rotor[:, 9] ** 2, 9.0)
     np.testing.assert_allclose(bank.rotor[:, 10], 1.0 - math.exp(-world.timestep / 0.04))
     v = m.body("a2/base").id
-    jx = m.joint("a2/x").dofadr[0]
-    assert m.body_mass[v] + m.dof_armature[jx] == pytest.approx(18.0)
-    np.testing.assert_allclose(m.actuator("a2/force_sway").ctrlrange, [-2, 2])
-    # and the vessel's steady surge speed is the Fossen one for these params
-    world.write_ctrl("vessel", np.array([[3.0, 0.0, 0.0]]))
+    assert m.body_mass[v] == pytest.approx(18.0) and m.body_inertia[v, 2] == pytest.approx(1.2)
+    np.testing.assert_allclose(bank.thruster[:2, 4:6], [[-1.0, 2.5]] * 2)
+    np.testing.assert_allclose(bank.thruster[:, 6], 1.0 - math.exp(-world.timestep / 0.2))
+    # the thrusters clip their commands and the steady surge speed is the cubic surge law's
+    world.write_ctrl("vessel", np.array([[3.0, 3.0, 0.0, 0.0]]))
     world.step(int(60 / world.timestep))
-    assert world.read_planar_state("vessel").body_velocity[0, 0] == pytest.approx(
-        float(ves.steady_speed(3.0, 0)), rel=1e-4
-    )
+    np.testing.assert_allclose(world.read_planar_state("vessel").actuator_force, [[2.5, 2.5, 0, 0]], atol=1e-9)
+    assert world.read_planar_state("vessel").body_velocity[0, 0] == pytest.approx(steady_surge_speed(ves, 5.0),
+                                                                                 rel=1e-4)
 
 
 def test_vessel_dynamics_do_not_depend_on_the_medium() -> None:
-    """Same Fossen vessel in sea water, in air (mixed fleets) and with viscosity (compensated)."""
+    """The same vessel in sea water, in air (mixed fleets), with viscosity, beside a fluid-dragged point mass:
+    the hull kernel owns the hydrodynamics, MuJoCo's fluid model never touches the hull."""
     finals = []
     for medium, density, viscosity in (("sea", None, None), ("air", None, None), ("sea", 1000.0, 0.05)):
-        world = build_world([("vessel", None)], [[0, 0, 0]], medium=medium, density=density, viscosity=viscosity)
-        world.write_ctrl("vessel", np.array([[4.0, 1.0, 0.4]]))
+        world = build_world([("vessel", None), ("point-mass", None)], [[0, 0, 0], [5, 5, 2]], medium=medium,
+                            density=density, viscosity=viscosity)
+        world.write_ctrl("vessel", np.array([[2.0, 1.0, 1.0, 0.4]]))
         world.step(5000)
         s = world.read_planar_state("vessel")
         finals.append(np.r_[s.position[0], s.yaw, s.body_velocity[0]])
-    np.testing.assert_allclose(finals[1], finals[0], atol=1e-7)
-    np.testing.assert_allclose(finals[2], finals[0], atol=1e-7)
-    h = vessel_hydrodynamics(VesselParams(), 1.2)
-    assert h.body_inertia[0] > 1000  # the inertia box is tall in thin air; Ixx, Iyy have no other effect
+    np.testing.assert_allclose(finals[1], finals[0], atol=1e-9)
+    np.testing.assert_allclose(finals[2], finals[0], atol=1e-6)  # the fluid guard's own Stokes drag
 
 
 def test_wind_and_reset() -> None:
@@ -280,9 +282,9 @@ def test_initial_yaw_and_velocity_are_applied() -> None:
 def test_bad_inputs_are_refused() -> None:
     with pytest.raises(ValueError, match="unknown vehicle kind"):
         build_world([("blimp", None)], [[0, 0, 1]])
-    with pytest.raises(TypeError, match="VesselParams"):
+    with pytest.raises(TypeError, match="CyberShipParams"):
         build_world([("vessel", PointMassParams())], [[0, 0, 0]])
-    with pytest.raises(ValueError, match="density"):
-        build_world([("vessel", None)], [[0, 0, 0]], density=0.0)
+    with pytest.raises(ValueError, match="stern_thrust"):
+        build_world([("vessel", CyberShipParams(stern_thrust=(3.0, -2.0)))], [[0, 0, 0]])
     with pytest.raises(ValueError, match="unknown medium"):
         build_world([("quadrotor", None)], [[0, 0, 1]], medium="space")

@@ -14,6 +14,7 @@ from tracking.base import (
     Tracker,
     TrackerOutput,
 )
+from tracking.cybership import CyberShipParams, ThrusterLayout, thruster_layout
 from tracking.point_mass import PointMassINDI, PointMassInversion, PointMassParams, limit_thrust_vector
 from tracking.quadrotor import (
     GeometricController,
@@ -24,9 +25,8 @@ from tracking.quadrotor import (
     mix,
     mixer_matrix,
 )
-from tracking.velocity_loop import AltitudeHold, VelocityLoop
-from tracking.cybership import CyberShipParams, ThrusterLayout, thruster_layout
 from tracking.thrusters import allocate as allocate_thrusters
+from tracking.velocity_loop import AltitudeHold, VelocityLoop
 from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselGains, VesselParams
 
 __all__ = [

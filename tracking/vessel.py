@@ -177,9 +177,9 @@ class UnderactuatedVessel:
 
     The heading follows the direction of (world velocity + lookahead * a_des) (lookahead in s);
     when that vector is shorter than ``min_speed`` m/s, it follows desired_yaw if given, else
-    the current heading. When that direction is abaft the beam and the request decelerates along
-    the bow (a braking request), the hull keeps its line and the thrust reverses (the stern points
-    at the aim) instead of turning round. Sideslip left by a turn (sway velocity) is not steered
+    the current heading. When that direction is abaft the beam while the vessel makes headway and
+    the request decelerates along the bow (a braking request), the hull keeps its line and the
+    thrust reverses (the stern points at the aim) instead of turning round. Sideslip left by a turn (sway velocity) is not steered
     out: it decays with the sway damping. Surge force: m (a_des . b1) + D_u(u), the along-heading
     component of the desired acceleration with damping compensation; the across-heading component
     is left to the turn. Yaw moment: PD on the heading with damping compensation. Both are clipped
@@ -213,11 +213,11 @@ class UnderactuatedVessel:
         aim = state.velocity + self.lookahead * a
         c, s = np.cos(state.yaw), np.sin(state.yaw)
         along = c * a[:, 0] + s * a[:, 1]
-        astern = (c * aim[:, 0] + s * aim[:, 1] < 0.0) & (along < 0.0)
+        u = state.body_velocity[:, 0]
+        astern = (c * aim[:, 0] + s * aim[:, 1] < 0.0) & (along < 0.0) & (u > self.min_speed)
         aim = np.where(astern[:, None], -aim, aim)
         fallback = state.yaw if desired_yaw is None else as_agents(desired_yaw, state.n)
         heading = np.where(np.linalg.norm(aim, axis=1) > self.min_speed, np.arctan2(aim[:, 1], aim[:, 0]), fallback)
-        u = state.body_velocity[:, 0]
         surge = p.mass * along + p.linear_damping[0] * u + p.quadratic_damping[0] * np.abs(u) * u
         moment = _heading_moment(p, self.gains, state, heading)
         lo, hi = self.range

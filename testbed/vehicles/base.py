@@ -172,10 +172,11 @@ def set_drag(spec: mujoco.MjSpec, drag_coefficient: float, density: float, geom:
 
 def fluid_guard(body: Any, scene: SceneInfo) -> None:
     """Where the world has a fluid, keep MuJoCo's inertia-box fluid model off ``body`` (its forces are
-    computed elsewhere): a tiny massless ellipsoid-model geom with zero coefficients."""
+    computed elsewhere): a tiny massless ellipsoid-model geom with zero coefficients (its Stokes
+    drag, 6 pi viscosity 1e-6 m, is all that remains: 1e-6 N s/m at 0.05 Pa s)."""
     if scene.density <= 0 and scene.viscosity <= 0:
         return
-    body.add_geom(name="fluid_off", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[1e-4, 0, 0], mass=0.0,
+    body.add_geom(name="fluid_off", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[1e-6, 0, 0], mass=0.0,
                   contype=0, conaffinity=0, group=4, fluid_ellipsoid=1, fluid_coefs=[0, 0, 0, 0, 0])
 
 

@@ -103,11 +103,14 @@ class VehiclePlant:
         self._tracking_tick()
 
     def _make_fast(self, group: Group) -> tuple[Any, np.ndarray] | None:
-        """The compiled tick for a group that is a whole vehicle kind under 3-D second-order guidance."""
+        """The compiled tick for a group that is a whole vehicle kind under second-order guidance, in 3-D
+        (or 2-D for vessels)."""
         kind = group.world_kind.name
         if self.scenario.tracking.backend == "numpy":
             return None
-        if self.m != 3 or self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
+        if self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
+            return None
+        if self.m != (2 if group.world_kind.planar else 3):
             return None
         ft = make_fast_tracker(group.tracker, self.world, kind)
         if ft is None:

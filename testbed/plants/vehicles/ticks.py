@@ -4,11 +4,12 @@ One call per tracking tick and vehicle kind reads the agents' state straight out
 ``qpos``/``qvel``/``qacc``/``sensordata``/``actuator_force`` through the world's index arrays,
 runs the same controller as :mod:`tracking` (model inversion or INDI for point masses; for
 multirotors the geometric controller or its INDI variant, in
-:mod:`testbed.plants.vehicles.multirotor_ticks`), and writes the commands. The numpy
+:mod:`testbed.plants.vehicles.multirotor_ticks`; for vessels their trackers and thrust
+allocation, in :mod:`testbed.plants.vehicles.vessel_ticks`), and writes the commands. The numpy
 controllers in :mod:`tracking` are the reference: ``tests/test_fast_tracking.py`` checks that
 both give the same commands. Used by
 :class:`testbed.plants.vehicles.plant.VehiclePlant` when numba is present and a group covers a
-whole vehicle kind with second-order guidance in 3-D; otherwise the numpy path runs. A tracker is
+whole vehicle kind with second-order guidance (3-D, or 2-D for vessels); otherwise the numpy path runs. A tracker is
 compiled only when its exact type is a built-in one (a subclass runs on numpy).
 """
 
@@ -24,6 +25,7 @@ import numpy as np
 import tracking as tr
 from testbed.plants.ideal.kernels import HAVE_NUMBA
 from testbed.plants.vehicles.multirotor_ticks import MultirotorTick, accumulate, limit_thrust, make_multirotor_tick
+from testbed.plants.vehicles.vessel_ticks import VesselTick, make_vessel_tick
 from testbed.plants.vehicles.world import World
 
 if HAVE_NUMBA:
@@ -59,7 +61,7 @@ class FastTracker:
                 self.fparams, self.mixer, self.wind)
 
 
-def make_fast_tracker(tracker: Any, world: World, kind: str) -> FastTracker | MultirotorTick | None:
+def make_fast_tracker(tracker: Any, world: World, kind: str) -> FastTracker | MultirotorTick | VesselTick | None:
     """The compiled form of ``tracker`` for all agents of ``kind`` in ``world``, or None."""
     if not HAVE_NUMBA:
         return None
@@ -74,6 +76,8 @@ def make_fast_tracker(tracker: Any, world: World, kind: str) -> FastTracker | Mu
         wind = np.asarray(getattr(tracker, "wind", np.zeros(3)), dtype=np.float64)
         return FastTracker(mode, ix.qpos.astype(np.int64), ix.qvel.astype(np.int64), ix.ctrl.astype(np.int64),
                            ix.base.astype(np.float64), empty, empty, g, fparams, np.zeros((0, 0)), wind)
+    if type(tracker) in (tr.FullyActuatedVessel, tr.UnderactuatedVessel):
+        return make_vessel_tick(tracker, world, kind)
     return make_multirotor_tick(tracker, world, kind)
 
 
@@ -136,7 +140,7 @@ if HAVE_NUMBA:
     tick_kernel: Callable[..., None] = _tick  # the plants bind its arguments once
 
 
-def tick(ft: FastTracker | MultirotorTick, data: Any, agents: np.ndarray, a_des: np.ndarray, out_a_des: np.ndarray,
+def tick(ft: FastTracker | MultirotorTick | VesselTick, data: Any, agents: np.ndarray, a_des: np.ndarray, out_a_des: np.ndarray,
          out_a: np.ndarray, out_quat: np.ndarray, out_sat: np.ndarray, sq_err: np.ndarray, max_err: np.ndarray,
          sat_count: np.ndarray) -> None:
     """Read the state of the kind's agents, command them and write their commands, in place.
