@@ -96,6 +96,10 @@ class VesselGains(HeadingGains):
         return VesselParams(self.mass, self.inertia_z, self.linear_damping, self.quadratic_damping)
 
 
+def _nominal(gains: HeadingGains | None) -> VesselParams:
+    return gains.nominal() if isinstance(gains, VesselGains) else VesselGains().nominal()
+
+
 def default_layout(fully_actuated: bool) -> ThrusterLayout:
     """The thrusters of the default CyberShip II plant."""
     return thruster_layout(CyberShipParams(), fully_actuated)
@@ -133,7 +137,7 @@ class FullyActuatedVessel:
         layout: ThrusterLayout | None = None,
     ) -> None:
         self.layout = layout if layout is not None else default_layout(True)
-        self.params = params if params is not None else (gains.nominal() if isinstance(gains, VesselGains) else VesselGains().nominal())
+        self.params = params if params is not None else _nominal(gains)
         self.gains = gains if gains is not None else HeadingGains()
         self.heading = heading
         self.hold_yaw = hold_yaw
@@ -179,11 +183,11 @@ class UnderactuatedVessel:
     when that vector is shorter than ``min_speed`` m/s, it follows desired_yaw if given, else
     the current heading. When that direction is abaft the beam while the vessel makes headway and
     the request decelerates along the bow (a braking request), the hull keeps its line and the
-    thrust reverses (the stern points at the aim) instead of turning round. Sideslip left by a turn (sway velocity) is not steered
-    out: it decays with the sway damping. Surge force: m (a_des . b1) + D_u(u), the along-heading
-    component of the desired acceleration with damping compensation; the across-heading component
-    is left to the turn. Yaw moment: PD on the heading with damping compensation. Both are clipped
-    to the generalised limits and allocated to the thrusters.
+    thrust reverses (the stern points at the aim) instead of turning round. Sideslip left by a
+    turn (sway velocity) is not steered out: it decays with the sway damping. Surge force:
+    m (a_des . b1) + D_u(u), the along-heading component of the desired acceleration with damping
+    compensation; the across-heading component is left to the turn. Yaw moment: PD on the heading
+    with damping compensation. Both are clipped to the generalised limits and allocated.
     """
 
     dim = 2
@@ -197,7 +201,7 @@ class UnderactuatedVessel:
         layout: ThrusterLayout | None = None,
     ) -> None:
         self.layout = layout if layout is not None else default_layout(False)
-        self.params = params if params is not None else (gains.nominal() if isinstance(gains, VesselGains) else VesselGains().nominal())
+        self.params = params if params is not None else _nominal(gains)
         self.gains = gains if gains is not None else HeadingGains()
         self.lookahead = lookahead
         self.min_speed = min_speed

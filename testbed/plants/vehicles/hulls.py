@@ -95,7 +95,7 @@ def hull_wrench_py(qpos: np.ndarray, qvel: np.ndarray, xfrc: np.ndarray, current
             ty += fy
             tn += t[0] * fy - t[1] * fx
         m, xg = f[9], f[10]
-        xu, yv, yr, nv, nr = f[11], f[12], f[13], f[14], f[15]
+        xu, yv, yr, nv = f[11], f[12], f[13], f[14]  # N_rdot enters through M^-1 only
         aur, avr, ar = abs(ur), abs(vr), abs(r)
         d11 = -f[16] - f[17] * aur - f[18] * ur * ur
         d22 = -f[19] - f[20] * avr - f[21] * ar

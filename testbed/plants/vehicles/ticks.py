@@ -140,7 +140,8 @@ if HAVE_NUMBA:
     tick_kernel: Callable[..., None] = _tick  # the plants bind its arguments once
 
 
-def tick(ft: FastTracker | MultirotorTick | VesselTick, data: Any, agents: np.ndarray, a_des: np.ndarray, out_a_des: np.ndarray,
+def tick(ft: FastTracker | MultirotorTick | VesselTick, data: Any, agents: np.ndarray, a_des: np.ndarray,
+         out_a_des: np.ndarray,
          out_a: np.ndarray, out_quat: np.ndarray, out_sat: np.ndarray, sq_err: np.ndarray, max_err: np.ndarray,
          sat_count: np.ndarray) -> None:
     """Read the state of the kind's agents, command them and write their commands, in place.
