@@ -1,12 +1,17 @@
 """Thrust allocation for vessels: generalised forces (X, Y, N) -> thruster thrusts within limits.
 
-Redistributed pseudo-inverse: the least-norm thrusts f = B+ tau (B: the layout's rows of
-``ThrusterLayout.matrix``); while some free thruster leaves its range, those thrusters are fixed at
-the bound they crossed and the remainder tau - B f_fixed is given to the free ones by their own
-pseudo-inverse (at most T rounds). When tau is attainable with no thruster at a bound the result
-is the least-norm solution of B f = tau; when no free thruster remains the request is not met
-(``saturated``). This is the reference of the compiled allocation
-(``testbed.plants.vehicles.vessel_ticks``), which looks the pseudo-inverses up by free set.
+B: the layout's rows of ``ThrusterLayout.matrix`` (rows x T), of full row rank, with a null space
+of dimension T - rows <= 1 (both built-in layouts: 3 x 4 and 2 x 2). Every solution of B f = tau
+is f0 + lam n, f0 = B+ tau (the least-norm one, orthogonal to the unit null vector n), and
+|f|^2 = |f0|^2 + lam^2; the bounds make lam an interval. So the request is attainable exactly when
+that interval is not empty, and then the thrusts of least norm within the bounds are f0 + lam* n,
+lam* the point of the interval closest to 0: exact, no iteration.
+
+An unattainable request gets the redistributed pseudo-inverse: the thrusters that leave their
+range are fixed at the bound they crossed and the remainder tau - B f_fixed is given to the free
+ones by their own pseudo-inverse (at most T rounds); it is reported ``saturated``. This is the
+reference of the compiled allocation (``testbed.plants.vehicles.vessel_ticks``), which looks the
+pseudo-inverses up by free set.
 """
 
 from __future__ import annotations
@@ -28,6 +33,38 @@ def free_set_inverses(layout: ThrusterLayout) -> FloatArray:
         if any(free):
             out[mask][np.array(free)] = np.linalg.pinv(b[:, np.array(free)], rcond=1e-10)
     return out
+
+
+def null_vector(layout: ThrusterLayout) -> FloatArray:
+    """The unit null vector (T,) of the layout's B, or zeros when B is square."""
+    b = layout.matrix[list(layout.rows)]
+    if b.shape[1] - b.shape[0] > 1:
+        raise ValueError(f"thrust allocation handles at most one redundant thruster, got {b.shape[1]} for "
+                         f"{b.shape[0]} forces")
+    if b.shape[1] == b.shape[0]:
+        return np.zeros(b.shape[1])
+    result: FloatArray = np.linalg.svd(b)[2][-1]
+    return result
+
+
+def exact(layout: ThrusterLayout, want: FloatArray) -> tuple[FloatArray, BoolArray]:
+    """Least-norm thrusts (n, T) within the bounds realising want (n, rows) exactly, and which
+    requests (n,) are attainable (see the module docstring); unattainable rows are meaningless."""
+    b = layout.matrix[list(layout.rows)]
+    nv = null_vector(layout)
+    f0 = want @ np.linalg.pinv(b).T
+    lo, hi = layout.low, layout.high
+    redundant = np.abs(nv) > 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(redundant, (lo - f0) / np.where(redundant, nv, 1.0), -np.inf)
+        c = np.where(redundant, (hi - f0) / np.where(redundant, nv, 1.0), np.inf)
+    lam_lo = np.minimum(a, c).max(axis=1)
+    lam_hi = np.maximum(a, c).min(axis=1)
+    lam = np.clip(0.0, lam_lo, lam_hi)
+    f = f0 + lam[:, None] * nv
+    fixed_ok = np.all(redundant | ((f0 >= lo - 1e-12) & (f0 <= hi + 1e-12)), axis=1)
+    ok: BoolArray = (lam_lo <= lam_hi + 1e-12) & fixed_ok
+    return np.clip(f, lo, hi), ok
 
 
 def allocate(layout: ThrusterLayout, tau: FloatArray) -> tuple[FloatArray, BoolArray]:
@@ -52,6 +89,8 @@ def allocate(layout: ThrusterLayout, tau: FloatArray) -> tuple[FloatArray, BoolA
         f = np.where(out, np.clip(trial, lo, hi), f)
         free &= ~out
     f = np.clip(f, lo, hi)
+    best, ok = exact(layout, want)
+    f = np.where(ok[:, None], best, f)
     residual = np.abs(f @ b.T - want).max(axis=1)
     saturated: BoolArray = residual > 1e-9 * (1.0 + np.abs(want).max(axis=1))
     return f, saturated

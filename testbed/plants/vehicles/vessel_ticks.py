@@ -22,7 +22,7 @@ import numpy as np
 import tracking as tr
 from testbed.plants.ideal.kernels import HAVE_NUMBA
 from testbed.plants.vehicles.world import World
-from tracking.thrusters import free_set_inverses
+from tracking.thrusters import free_set_inverses, null_vector
 
 if HAVE_NUMBA:
     import numba
@@ -36,7 +36,7 @@ class VesselTick:
 
     fparams: mass, inertia_z, linear (3), quadratic (3) damping, stiffness, damping, heading by
     velocity (0/1), min_speed, lookahead, range low (3), range high (3). hold: (n,) rad.
-    inverses: (2^T, T, rows); matrix: (rows, T); low, high: (T,); rows: (rows,) of X, Y, N."""
+    inverses: (2^T, T, rows); nullv: (T,) B's unit null vector (or zeros); matrix: (rows, T); low, high: (T,); rows: (rows,) of X, Y, N."""
 
     mode: int
     qpos: np.ndarray
@@ -46,6 +46,7 @@ class VesselTick:
     fparams: np.ndarray
     hold: np.ndarray
     inverses: np.ndarray
+    nullv: np.ndarray
     matrix: np.ndarray
     low: np.ndarray
     high: np.ndarray
@@ -57,7 +58,7 @@ class VesselTick:
 
     def arguments(self, data: Any) -> tuple[Any, ...]:
         return (self.mode, data.qpos, data.qvel, data.qacc, self.commands, self.qpos, self.qvel, self.ctrl,
-                self.fparams, self.hold, self.inverses, self.matrix, self.low, self.high, self.rows)
+                self.fparams, self.hold, self.inverses, self.nullv, self.matrix, self.low, self.high, self.rows)
 
 
 def make_vessel_tick(tracker: Any, world: World, kind: str) -> VesselTick | None:
@@ -79,7 +80,7 @@ def make_vessel_tick(tracker: Any, world: World, kind: str) -> VesselTick | None
     rows = np.array(lay.rows, dtype=np.int64)
     return VesselTick(UNDERACTUATED if under else FULLY_ACTUATED, ix.qpos.astype(np.int64),
                       ix.qvel.astype(np.int64), ix.ctrl.astype(np.int64), ix.commands, fparams, hold,
-                      free_set_inverses(lay), np.ascontiguousarray(lay.matrix[rows]), lay.low.copy(),
+                      free_set_inverses(lay), null_vector(lay), np.ascontiguousarray(lay.matrix[rows]), lay.low.copy(),
                       lay.high.copy(), rows)
 
 
@@ -88,11 +89,41 @@ def _wrap(x: float) -> float:
     return x - 2.0 * math.pi * math.floor((x + math.pi) / (2.0 * math.pi))
 
 
-def _allocate(want: np.ndarray, inverses: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-              f: np.ndarray, free: np.ndarray, trial: np.ndarray) -> bool:
+def _exact(want: np.ndarray, inverses: np.ndarray, nullv: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+           f: np.ndarray) -> bool:
+    """tracking.thrusters.exact for one request: the least-norm thrusts within bounds into f; attainable?"""
+    t = f.shape[0]
+    full = (1 << t) - 1
+    lam_lo = -np.inf
+    lam_hi = np.inf
+    ok = True
+    for k in range(t):
+        f0 = 0.0
+        for j in range(want.shape[0]):
+            f0 += inverses[full, k, j] * want[j]
+        f[k] = f0
+        if abs(nullv[k]) > 1e-12:
+            a = (lo[k] - f0) / nullv[k]
+            c = (hi[k] - f0) / nullv[k]
+            lam_lo = max(lam_lo, min(a, c))
+            lam_hi = min(lam_hi, max(a, c))
+        elif f0 < lo[k] - 1e-12 or f0 > hi[k] + 1e-12:
+            ok = False
+    if not ok or lam_lo > lam_hi + 1e-12:
+        return False
+    lam = min(max(0.0, lam_lo), lam_hi)
+    for k in range(t):
+        f[k] = min(max(f[k] + lam * nullv[k], lo[k]), hi[k])
+    return True
+
+
+def _allocate(want: np.ndarray, inverses: np.ndarray, nullv: np.ndarray, b: np.ndarray, lo: np.ndarray,
+              hi: np.ndarray, f: np.ndarray, free: np.ndarray, trial: np.ndarray) -> bool:
     """tracking.thrusters.allocate for one request ``want`` (rows,): thrusts into f (T,); cut?"""
     t = f.shape[0]
     nr = want.shape[0]
+    if _exact_k(want, inverses, nullv, lo, hi, f):
+        return False
     for k in range(t):
         f[k] = 0.0
         free[k] = True
@@ -136,8 +167,8 @@ def _allocate(want: np.ndarray, inverses: np.ndarray, b: np.ndarray, lo: np.ndar
     return err > 1e-9 * (1.0 + scale)
 
 
-def _tick(mode, qpos_all, qvel_all, qacc_all, commands, iq, iv, ic, fp, hold, inverses, b, lo,  # type: ignore[no-untyped-def]
-          hi, rows, gidx, a_des, out_a_des, out_a, out_quat, out_sat, sq_err, max_err, sat_count):
+def _tick(mode, qpos_all, qvel_all, qacc_all, commands, iq, iv, ic, fp, hold, inverses, nullv,  # type: ignore[no-untyped-def]
+          b, lo, hi, rows, gidx, a_des, out_a_des, out_a, out_quat, out_sat, sq_err, max_err, sat_count):
     n = iq.shape[0]
     t = lo.shape[0]
     f = np.empty(t)
@@ -198,7 +229,7 @@ def _tick(mode, qpos_all, qvel_all, qacc_all, commands, iq, iv, ic, fp, hold, in
         tau[2] = mc
         for j in range(rows.shape[0]):
             want[j] = tau[rows[j]]
-        if _allocate_k(want, inverses, b, lo, hi, f, free, trial):
+        if _allocate_k(want, inverses, nullv, b, lo, hi, f, free, trial):
             cut = True
         for k in range(t):
             commands[ic[i, k]] = f[k]
@@ -215,9 +246,11 @@ def _tick(mode, qpos_all, qvel_all, qacc_all, commands, iq, iv, ic, fp, hold, in
 
 if HAVE_NUMBA:
     _wrap_k: Any = numba.njit(cache=True, inline="always")(_wrap)
+    _exact_k: Any = numba.njit(cache=True)(_exact)
     _allocate_k: Any = numba.njit(cache=True)(_allocate)
     vessel_kernel: Callable[..., None] = numba.njit(cache=True)(_tick)
 else:  # pragma: no cover - numba is a dependency; kept importable without it
     _wrap_k = _wrap
+    _exact_k = _exact
     _allocate_k = _allocate
     vessel_kernel = _tick
