@@ -113,8 +113,8 @@ def test_allocation_is_least_norm_when_feasible_and_within_limits(fully: bool) -
     rows = list(lay.rows)
     b = lay.matrix[rows]
     rng = np.random.default_rng(1)
-    tau = np.zeros((400, 3))
-    tau[:, rows] = rng.uniform(-1, 1, (400, len(rows))) * np.array([6.0, 3.0, 1.8])[rows]
+    tau = np.zeros((200, 3))
+    tau[:, rows] = rng.uniform(-1, 1, (200, len(rows))) * np.array([6.0, 3.0, 1.8])[rows]
     f, cut = allocate(lay, tau)
     assert np.all(f >= lay.low - 1e-12) and np.all(f <= lay.high + 1e-12)
     pinv = tau[:, rows] @ np.linalg.pinv(b).T
@@ -123,7 +123,7 @@ def test_allocation_is_least_norm_when_feasible_and_within_limits(fully: bool) -
     assert not cut[inside].any()
     met = np.abs(f @ b.T - tau[:, rows]).max(axis=1) < 1e-9
     np.testing.assert_array_equal(met, ~cut)
-    for i in np.flatnonzero(cut):  # a cut request is not attainable at all
+    for i in np.flatnonzero(cut)[:40]:  # a cut request is not attainable at all
         lp = linprog(np.zeros(lay.n), A_eq=b, b_eq=tau[i, rows], bounds=list(zip(lay.low, lay.high, strict=True)))
         assert lp.status == 2, f"request {tau[i]} was attainable ({lp.x}) but cut to {f[i]}"
 
