@@ -7,6 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from response import sine_response, step_response
 from scipy.integrate import solve_ivp
 from scipy.optimize import linprog
 
@@ -174,3 +175,35 @@ def test_underactuated_brakes_astern_instead_of_turning() -> None:
     assert abs(s.yaw[0]) < math.radians(2.0)
     assert np.all(s.actuator_force[0] < 0.0)  # both stern propellers astern
     assert speeds[-1] < 0.5 - 0.2  # decelerating (thrust lag and damping help)
+
+
+# axis (0 surge / x, 1 sway / y): (bandwidth Hz, gain and phase deg at 0.2 Hz, step rise ms, step final gain),
+# measured with tests/response.py on a hull at rest heading along x, tracking at 100 Hz, dt 0.01 s, 0.05 m/s^2
+VESSEL_RESPONSES = {
+    ("vessel", 0): (2.06, 1.143, -7.4, 200, 1.135),
+    ("vessel", 1): (1.24, 0.888, -6.3, 180, 0.844),
+    ("vessel-underactuated", 0): (2.03, 1.141, -7.3, 200, 1.135),
+}
+
+
+@pytest.mark.parametrize(("kind", "axis"), list(VESSEL_RESPONSES))
+def test_vessel_responses_are_the_documented_ones(kind: str, axis: int) -> None:
+    """The nominal model's surge mass is 15 % above CyberShip II's M11 and its sway mass 12 % below M22,
+    so the low-frequency gains are about 1.15 and 0.88; the thruster lag (0.1 s) sets the bandwidth."""
+    bw, g, ph, rise, final = VESSEL_RESPONSES[(kind, axis)]
+    lay = thruster_layout(TRUTH, kind == "vessel")
+
+    def world() -> World:
+        return build_world([(kind, None)], [[0, 0, 0]], medium="sea", timestep=0.01)
+
+    def make() -> object:
+        return tr.FullyActuatedVessel(layout=lay) if kind == "vessel" else tr.UnderactuatedVessel(layout=lay)
+
+    opts = {"period": 0.01, "dt": 0.01, "axis": axis}
+    gain, phase = sine_response(world, kind, make, 0.2, 0.05, **opts)
+    assert gain == pytest.approx(g, abs=0.02) and phase == pytest.approx(ph, abs=1.5)
+    assert sine_response(world, kind, make, 0.8 * bw, 0.05, **opts)[0] > 1 / math.sqrt(2)
+    assert sine_response(world, kind, make, 1.25 * bw, 0.05, **opts)[0] < 1 / math.sqrt(2)
+    s = step_response(world, kind, make, size=0.05, duration=3.0, **opts)
+    assert s["rise"] * 1000 == pytest.approx(rise, abs=20)
+    assert s["final"] == pytest.approx(final, abs=0.02)
