@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -12,6 +13,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import linprog
 
 import tracking as tr
+from testbed.api import run as run_scenario
 from testbed.plants.vehicles.hulls import hull_wrench_py
 from testbed.plants.vehicles.vessel_ticks import make_vessel_tick
 from testbed.plants.vehicles.world import World, build_world
@@ -78,7 +80,7 @@ def test_a_manoeuvre_matches_an_integration_of_the_fossen_equations() -> None:
     for dt in (0.002, 0.001):
         world = hull_world(dt=dt, current=(0.1, 0.05))
         world.write_ctrl("vessel", cmd[None])
-        world.step(int(round(20.0 / dt)))
+        world.step(round(20.0 / dt))
         s = world.read_planar_state("vessel")
         errors.append(float(np.linalg.norm(s.position[0] - ref[:2])))
     assert errors[0] < 5e-3
@@ -207,3 +209,20 @@ def test_vessel_responses_are_the_documented_ones(kind: str, axis: int) -> None:
     s = step_response(world, kind, make, size=0.05, duration=3.0, **opts)
     assert s["rise"] * 1000 == pytest.approx(rise, abs=20)
     assert s["final"] == pytest.approx(final, abs=0.02)
+
+
+@pytest.mark.parametrize("name", ["vehicles/triangle-vessels-est2", "vehicles/mixed-fleet"])
+def test_a_vessel_run_does_not_depend_on_the_tracking_backend(name: str, tmp_path: Path) -> None:
+    """The compiled vessel tick (and, in the mixed fleet, the quadrotors' compiled tick under their
+    altitude hold) give the numpy trackers' run."""
+    summaries = {}
+    for backend in ("auto", "numpy"):
+        ov = ["sim.duration=3.0", f"tracking.backend={backend}", "expect=[]"]
+        summaries[backend] = run_scenario(name, overrides=ov, out=str(tmp_path / backend), record=False).summary
+    auto, numpy_ = summaries["auto"], summaries["numpy"]
+    assert auto["status"] == numpy_["status"] == "completed"
+    for key in ("positions", "velocities"):
+        np.testing.assert_allclose(auto["final"][key], numpy_["final"][key], rtol=0, atol=1e-9)
+    for key in ("accel_rms_error", "accel_max_error", "saturated_fraction", "max_gap_to_ideal"):
+        np.testing.assert_allclose(auto["tracking"][key], numpy_["tracking"][key], rtol=1e-9, atol=1e-12)
+    assert max(auto["tracking"]["accel_rms_error"]) > 1e-3

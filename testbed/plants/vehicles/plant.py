@@ -18,6 +18,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+import tracking as tr
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Law
 from testbed.config.schema import Scenario
@@ -104,13 +105,14 @@ class VehiclePlant:
 
     def _make_fast(self, group: Group) -> tuple[Any, np.ndarray] | None:
         """The compiled tick for a group that is a whole vehicle kind under second-order guidance, in 3-D
-        (or 2-D for vessels)."""
+        (or 2-D: vessels, and flying vehicles under their altitude hold)."""
         kind = group.world_kind.name
         if self.scenario.tracking.backend == "numpy":
             return None
         if self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
             return None
-        if self.m != (2 if group.world_kind.planar else 3):
+        held = group.world_kind.flying and type(group.tracker) is tr.AltitudeHold
+        if self.m != 3 and not (self.m == 2 and (group.world_kind.planar or held)):
             return None
         ft = make_fast_tracker(group.tracker, self.world, kind)
         if ft is None:

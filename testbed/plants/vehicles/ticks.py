@@ -61,10 +61,57 @@ class FastTracker:
                 self.fparams, self.mixer, self.wind)
 
 
-def make_fast_tracker(tracker: Any, world: World, kind: str) -> FastTracker | MultirotorTick | VesselTick | None:
+class AltitudeTick:
+    """A compiled 3-D tick under ``tracking.AltitudeHold`` (flying agents of a planar formation):
+    the held altitude's vertical acceleration joins the planar command (vectorised over the group),
+    the inner kernel runs in 3-D on scratch arrays, and the planar parts come back with the same
+    2-D statistics as the numpy path."""
+
+    def __init__(self, inner: FastTracker | MultirotorTick, hold: tr.AltitudeHold, world: World, kind: str) -> None:
+        ix = world.index[kind]
+        n_all = world.n
+        self.inner = inner
+        self.z_qpos = ix.qpos[:, 2].astype(np.intp)
+        self.z_qvel = ix.qvel[:, 2].astype(np.intp)
+        self.z_ref = tr.base.as_agents(hold.altitude, ix.agents.shape[0]).copy()
+        self.stiffness, self.damping = hold.stiffness, hold.damping
+        self.a3 = np.zeros((n_all, 3))
+        self.des3 = np.zeros((n_all, 3))
+        self.meas3 = np.zeros((n_all, 3))
+        self.scratch = (np.zeros(n_all), np.zeros(n_all), np.zeros(n_all))
+
+    @property
+    def kernel(self) -> Callable[..., None]:
+        return self._call
+
+    def arguments(self, data: Any) -> tuple[Any, ...]:
+        return (data, *self.inner.arguments(data))
+
+    def _call(self, data: Any, *args: Any) -> None:
+        *inner_args, agents, command, out_a_des, out_a, out_quat, out_sat, sq_err, max_err, sat_count = args
+        a3 = self.a3
+        a3[agents, :2] = command[agents]
+        a3[agents, 2] = (self.stiffness * (self.z_ref - data.qpos[self.z_qpos])
+                         - self.damping * data.qvel[self.z_qvel])
+        self.inner.kernel(*inner_args, agents, a3, self.des3, self.meas3, out_quat, out_sat, *self.scratch)
+        out_a_des[agents] = self.des3[agents, :2]
+        out_a[agents] = self.meas3[agents, :2]
+        err = np.sqrt(np.add.reduce((out_a[agents] - out_a_des[agents]) ** 2, axis=1))
+        sq_err[agents] += err * err
+        max_err[agents] = np.maximum(max_err[agents], err)
+        sat_count[agents] += out_sat[agents]
+
+
+def make_fast_tracker(tracker: Any, world: World,
+                      kind: str) -> FastTracker | MultirotorTick | VesselTick | AltitudeTick | None:
     """The compiled form of ``tracker`` for all agents of ``kind`` in ``world``, or None."""
     if not HAVE_NUMBA:
         return None
+    if type(tracker) is tr.AltitudeHold:
+        inner = make_fast_tracker(tracker.tracker, world, kind)
+        if inner is None or isinstance(inner, (VesselTick, AltitudeTick)):
+            return None
+        return AltitudeTick(inner, tracker, world, kind)
     ix = world.index[kind]
     g = np.asarray(world.gravity, dtype=np.float64)
     empty = np.zeros((ix.agents.shape[0], 0), dtype=np.int64)
@@ -140,7 +187,7 @@ if HAVE_NUMBA:
     tick_kernel: Callable[..., None] = _tick  # the plants bind its arguments once
 
 
-def tick(ft: FastTracker | MultirotorTick | VesselTick, data: Any, agents: np.ndarray, a_des: np.ndarray,
+def tick(ft: FastTracker | MultirotorTick | VesselTick | AltitudeTick, data: Any, agents: np.ndarray, a_des: np.ndarray,
          out_a_des: np.ndarray,
          out_a: np.ndarray, out_quat: np.ndarray, out_sat: np.ndarray, sq_err: np.ndarray, max_err: np.ndarray,
          sat_count: np.ndarray) -> None:

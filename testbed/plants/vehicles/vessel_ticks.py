@@ -36,7 +36,8 @@ class VesselTick:
 
     fparams: mass, inertia_z, linear (3), quadratic (3) damping, stiffness, damping, heading by
     velocity (0/1), min_speed, lookahead, range low (3), range high (3). hold: (n,) rad.
-    inverses: (2^T, T, rows); nullv: (T,) B's unit null vector (or zeros); matrix: (rows, T); low, high: (T,); rows: (rows,) of X, Y, N."""
+    inverses: (2^T, T, rows); nullv: (T,) B's unit null vector (or zeros); matrix: (rows, T);
+    low, high: (T,); rows: (rows,) of X, Y, N."""
 
     mode: int
     qpos: np.ndarray
