@@ -1,8 +1,8 @@
 name: hexagon-vessels-est2
 description: >-
   Theorem est2 on six surface vessels in the paper's hexagon (side 5 m) with every edge reversed
-  so that Assumption 1 holds (NOTES.md §2). The estimators remove the mismatches: the hexagon
-  forms and holds; the vessels stop.
+  so that Assumption 1 holds. The estimators remove the mismatches: the hexagon forms and holds
+  and the vessels stop, although their trackers invert a nominal model, not the identified hull.
 dimension: 2
 formation:
   shape: {paper_hexagon: {side: 5.0}}

@@ -1,7 +1,8 @@
 name: triangle-vessels-est2
 description: >-
-  Theorem est2 on surface vessels (fully actuated, Fossen 3-DOF hull of a 1:70 supply-ship model):
-  an equilateral triangle of side 4 m with mismatched distances. The estimators of the tails
+  Theorem est2 on surface vessels (fully actuated: the identified 3-DOF model of a 1:70 supply-ship
+  model, driven by four lagged thrusters; the trackers invert a simpler nominal model, not the
+  hull): an equilateral triangle of side 4 m with mismatched distances. The estimators of the tails
   (kappa 1) remove the mismatches: the shape converges and the vessels stop.
 dimension: 2
 formation:
