@@ -1,10 +1,12 @@
 name: order-first
 description: >-
   First-order guidance of the same motion as order-second: the single-integrator motion law
-  outputs desired velocities, and a velocity loop (a = 2 (v_des - v)) turns them into the
-  accelerations the geometric controller tracks. The loop lags the rotating velocity field, so
-  the shape is distorted and the tracked accelerations differ from what the motion needs: the
-  reason the paper wants second-order guidance for vehicles.
+  outputs desired velocities, and a velocity loop (a = 2 (v_des - v) plus the desired velocity's
+  rate over the last guidance period as feed-forward) turns them into the accelerations the
+  geometric controller tracks. With the feed-forward the shape converges as well as under
+  order-second (without it, tracking.velocity_feedforward=false, the loop lags the rotating
+  velocity field and the shape stays 3 cm off); what remains is the loop's lag on the motion: the
+  fleet runs about 0.5 m off its ideal twin, four times order-second's gap.
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 2.0}}
@@ -21,6 +23,6 @@ plant: {vehicle: quadrotor, tracker: geometric}
 tracking: {rate: 500}
 sim: {duration: 30, dt: 0.002}
 expect:
-  - {metric: final.max_abs_distance_error, above: 0.01}   # order-second: below 0.01
-  - {metric: tracking.max_gap_to_ideal, above: 0.3}
+  - {metric: final.max_abs_distance_error, below: 0.01}   # as order-second, thanks to the feed-forward
+  - {metric: tracking.max_gap_to_ideal, above: 0.3}        # order-second: 0.12
   - {metric: ideal.max_abs_distance_error, below: 1.0e-6} # the law itself is fine on single integrators

@@ -220,8 +220,11 @@ class TrackingSpec(StrictModel):
     rate: PositiveFloat | None = Field(None, description="tracking rate, a whole number of physics steps [Hz] "
                                                          "(default: every physics step)")
     velocity_gain: PositiveFloat = Field(
-        2.0, description="first-order guidance: the velocity loop's a = k (v_des - v) [1/s]"
+        2.0, description="first-order guidance: the velocity loop's a = k (v_des - v) [+ a_ff] [1/s]"
     )
+    velocity_feedforward: bool = Field(
+        True, description="first-order guidance: add a_ff = (v_des[k] - v_des[k-1]) / guidance period to the "
+                          "velocity loop's acceleration")
     altitude_stiffness: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D [1/s^2]")
     altitude_damping: PositiveFloat = Field(4.0, description="altitude hold of flying agents in 2D [1/s]")
     backend: Literal["auto", "numpy"] = Field(

@@ -79,6 +79,9 @@ class VehiclePlant:
         self._wind_now = self.wind.copy()
         # zero-order-held commands and measurements
         self.command = np.zeros((n, m))  # the law's output: desired acceleration (or velocity)
+        self._feedforward = scn.tracking.velocity_feedforward
+        self._accel_ff = np.zeros((n, m))  # first-order laws: the desired velocity's rate, world m/s^2
+        self._guided = False
         self.accel_desired = np.zeros((n, m))  # what the trackers are asked for (velocity loop applied)
         self.p_true = np.array(p0, dtype=np.float64)
         self.v_true = np.array(v0, dtype=np.float64)
@@ -180,6 +183,10 @@ class VehiclePlant:
         with np.errstate(all="ignore"):
             u, ds = self.law_rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
+        if self.law.order == 1 and self._feedforward:
+            # the desired velocity's rate over the last guidance period (zero at the first tick)
+            self._accel_ff = (u - self.command) / (self.k_guid * self.dt) if self._guided else np.zeros_like(u)
+        self._guided = True
         self.command = u
 
     def _update_wind(self) -> None:
@@ -220,7 +227,7 @@ class VehiclePlant:
             cmd = self.command[agents]
             tracker = group.tracker
             if self.law.order == 1:
-                a_des = tracker.desired_accel(cmd, sub)
+                a_des = tracker.desired_accel(cmd, sub, self._accel_ff[agents] if self._feedforward else None)
                 out = tracker.tracker.command(a_des, sub)
             else:
                 a_des = cmd
