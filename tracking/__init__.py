@@ -14,6 +14,7 @@ from tracking.base import (
     Tracker,
     TrackerOutput,
 )
+from tracking.cybership import CyberShipParams, ThrusterLayout, thruster_layout
 from tracking.own_state import FixParams, ImuParams, OwnStateFilter
 from tracking.point_mass import PointMassINDI, PointMassInversion, PointMassParams, limit_thrust_vector
 from tracking.quadrotor import (
@@ -25,13 +26,15 @@ from tracking.quadrotor import (
     mix,
     mixer_matrix,
 )
+from tracking.thrusters import allocate as allocate_thrusters
 from tracking.velocity_loop import AltitudeHold, VelocityLoop
-from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselParams
+from tracking.vessel import FullyActuatedVessel, HeadingGains, UnderactuatedVessel, VesselGains, VesselParams
 
 __all__ = [
     "GRAVITY",
     "AltitudeHold",
     "BoolArray",
+    "CyberShipParams",
     "FixParams",
     "FloatArray",
     "FullyActuatedVessel",
@@ -48,13 +51,17 @@ __all__ = [
     "QuadrotorParams",
     "RigidBodyState",
     "State",
+    "ThrusterLayout",
     "Tracker",
     "TrackerOutput",
     "UnderactuatedVessel",
     "VelocityLoop",
+    "VesselGains",
     "VesselParams",
+    "allocate_thrusters",
     "allocation_matrix",
     "limit_thrust_vector",
     "mix",
     "mixer_matrix",
+    "thruster_layout",
 ]

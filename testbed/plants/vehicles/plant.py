@@ -18,6 +18,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+import tracking as tr
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Law
 from testbed.config.schema import Scenario
@@ -65,7 +66,7 @@ class VehiclePlant:
         self.world = build_world(
             list(zip(kinds, params_of, strict=True)), p3, v3, medium=fleet.medium, timestep=self.dt,
             integrator=scn.world.integrator, collide=scn.world.collide, wind=tuple(self.wind),
-            density=scn.world.density, viscosity=scn.world.viscosity,
+            density=scn.world.density, viscosity=scn.world.viscosity, current=tuple(scn.world.current),
         )
         # rows of each group inside its kind's arrays (the world indexes by kind)
         self._rows = []
@@ -80,6 +81,9 @@ class VehiclePlant:
         self._wind_now = self.wind.copy()
         # zero-order-held commands and measurements
         self.command = np.zeros((n, m))  # the law's output: desired acceleration (or velocity)
+        self._feedforward = scn.tracking.velocity_feedforward
+        self._accel_ff = np.zeros((n, m))  # first-order laws: the desired velocity's rate, world m/s^2
+        self._guided = False
         self.accel_desired = np.zeros((n, m))  # what the trackers are asked for (velocity loop applied)
         self.p_true = np.array(p0, dtype=np.float64)
         self.v_true = np.array(v0, dtype=np.float64)
@@ -106,11 +110,15 @@ class VehiclePlant:
         self._tracking_tick()
 
     def _make_fast(self, group: Group) -> tuple[Any, np.ndarray] | None:
-        """The compiled tick for a group that is a whole vehicle kind under 3-D second-order guidance."""
+        """The compiled tick for a group that is a whole vehicle kind under second-order guidance, in 3-D
+        (or 2-D: vessels, and flying vehicles under their altitude hold)."""
         kind = group.world_kind.name
         if self.scenario.tracking.backend == "numpy" or group.own_state is not None:
             return None
-        if self.m != 3 or self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
+        if self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
+            return None
+        held = group.world_kind.flying and type(group.tracker) is tr.AltitudeHold
+        if self.m != 3 and not (self.m == 2 and (group.world_kind.planar or held)):
             return None
         ft = make_fast_tracker(group.tracker, self.world, kind)
         if ft is None:
@@ -192,6 +200,10 @@ class VehiclePlant:
         with np.errstate(all="ignore"):
             u, ds = self.law_rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
+        if self.law.order == 1 and self._feedforward:
+            # the desired velocity's rate over the last guidance period (zero at the first tick)
+            self._accel_ff = (u - self.command) / (self.k_guid * self.dt) if self._guided else np.zeros_like(u)
+        self._guided = True
         self.command = u
 
     def _update_wind(self) -> None:
@@ -235,7 +247,7 @@ class VehiclePlant:
             cmd = self.command[agents]
             tracker = group.tracker
             if self.law.order == 1:
-                a_des = tracker.desired_accel(cmd, sub)
+                a_des = tracker.desired_accel(cmd, sub, self._accel_ff[agents] if self._feedforward else None)
                 out = tracker.tracker.command(a_des, sub)
             else:
                 a_des = cmd
