@@ -22,10 +22,11 @@ from testbed.config.catalog import find_scenario
 from testbed.config.load import Overrides, apply_overrides, load_scenario, resolved_dict, validate
 from testbed.config.schema import Scenario
 from testbed.config.timing import record_every, total_steps
+from testbed.errors import RunError
 from testbed.files import write_atomic
 from testbed.loop import LoopResult, Observer, run_loop
 from testbed.output.recording.writer import Recorder
-from testbed.output.rundir import output_dir
+from testbed.output.rundir import directory_error, output_dir, take_directory
 from testbed.output.samples import SampleCollector, Samples
 from testbed.output.summary import summarise, write_summary
 from testbed.plants.base import Plant
@@ -55,6 +56,40 @@ class RunResult:
     @property
     def status(self) -> str:
         return str(self.summary["status"])
+
+
+def _start_files(out_dir: Path, scn: Scenario, record: bool) -> None:
+    """Remove what an earlier run left that must not pass for this one's, then write scenario.yaml."""
+    try:
+        (out_dir / "summary.json").unlink(missing_ok=True)
+        if not record:
+            (out_dir / "recording.rrd").unlink(missing_ok=True)
+        write_atomic(out_dir / "scenario.yaml", yaml.safe_dump(resolved_dict(scn), sort_keys=False))
+    except OSError as exc:
+        raise directory_error(exc, out_dir) from None
+
+
+def summary_reserve(built: Built) -> int:
+    """Bytes held back on disk for summary.json (generous: about 1 kB per agent and edge)."""
+    return 65536 + 1024 * (built.formation.n + built.formation.graph.num_edges)
+
+
+def finish_summary(out_dir: Path, summary: dict[str, Any]) -> None:
+    """summary.json; RunError (exit 3) naming the file when it cannot be written."""
+    try:
+        write_summary(out_dir / "summary.json", summary)
+    except OSError as exc:
+        raise RunError(f"{out_dir / 'summary.json'}: cannot write the summary: {exc.strerror or exc}") from None
+
+
+def mark_failed(summary: dict[str, Any], time: float, reason: str) -> None:
+    """The run could not write its results (a full disk): status "failed", the reason kept."""
+    summary["status"] = "failed"
+    summary["passed"] = False
+    if "failure" in summary:  # diverged first: keep why, and add what the disk did
+        summary["failure"]["write_error"] = reason
+    else:
+        summary["failure"] = {"time": time, "agent": None, "reason": reason}
 
 
 def plant_of(built: Built) -> Plant:
@@ -106,27 +141,32 @@ def run(
     if record and out is None:
         raise ValueError("record=True needs out (the directory that holds recording.rrd)")
     out_dir = None if out is None else output_dir(scn.name, out, force)
-    if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_atomic(out_dir / "scenario.yaml", yaml.safe_dump(resolved_dict(scn), sort_keys=False))
-        if not record:  # an earlier run's recording must not pass for this one's
-            (out_dir / "recording.rrd").unlink(missing_ok=True)
-    plant = plant_of(built)
-    collector = SampleCollector(built.formation.d_head, built.formation.graph.edge_names(),
-                                built.law.order == 2) if keep_samples else None
-    recorder = Recorder(built, out_dir / "recording.rrd") if record and out_dir is not None else None
-    extra: list[Observer] = [o for o in (recorder, collector) if o is not None]
-    if observers is not None:
-        extra.extend(observers(built, plant, out_dir))
-    summary: dict[str, Any] | None = None
+    lock = None if out_dir is None else take_directory(out_dir, "run", reserve=summary_reserve(built))
     try:
-        result = run_loop(plant, total_steps(scn), record_every(scn), observers=extra, max_speed=scn.sim.max_speed,
-                          progress=progress, should_stop=should_stop)
-        summary = summarise(built, plant, result, file)
-        summary["recording"] = "recording.rrd" if recorder is not None else None
+        if out_dir is not None:
+            _start_files(out_dir, scn, record)
+        plant = plant_of(built)
+        collector = SampleCollector(built.formation.d_head, built.formation.graph.edge_names(),
+                                    built.law.order == 2) if keep_samples else None
+        recorder = Recorder(built, out_dir / "recording.rrd") if record and out_dir is not None else None
+        extra: list[Observer] = [o for o in (recorder, collector) if o is not None]
+        if observers is not None:
+            extra.extend(observers(built, plant, out_dir))
+        summary: dict[str, Any] = {}  # empty until the loop returned
+        try:
+            result = run_loop(plant, total_steps(scn), record_every(scn), observers=extra,
+                              max_speed=scn.sim.max_speed, progress=progress, should_stop=should_stop)
+            summary = summarise(built, plant, result, file)
+            summary["recording"] = "recording.rrd" if recorder is not None else None
+        finally:
+            problem = recorder.close(summary or None) if recorder is not None else None
+        if problem is not None:
+            mark_failed(summary, result.time, problem)
+        if out_dir is not None and lock is not None:
+            lock.release_reserve()
+            finish_summary(out_dir, summary)
+            lock.finish()
     finally:
-        if recorder is not None:
-            recorder.close(summary)
-    if out_dir is not None:
-        write_summary(out_dir / "summary.json", summary)
+        if lock is not None:
+            lock.release()
     return RunResult(summary, collector.samples() if collector is not None else None, out_dir, scn, built, result)

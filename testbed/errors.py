@@ -43,3 +43,8 @@ class InputErrors(InputError):
 
     def __str__(self) -> str:
         return "\n".join(str(e) for e in self.errors)
+
+
+class RunError(Exception):
+    """A run (or sweep) that could not go on for a reason outside its input, such as a full disk
+    (exit 3); the message says what failed and where."""

@@ -162,6 +162,34 @@ class _Buffers:
         return Block(t, p, v, u, s if law.has_estimator else None, V, e, extras)
 
 
+class _Pacer:
+    """Advances a plant in pieces of about :data:`PIECE_S` of wall time, polling the stop flag
+    between them, so that a signal is honoured within a second however far apart the samples
+    are (``sim.duration: 1e12``). Pieces change nothing: a plant advanced to a step in two calls
+    is where one call takes it."""
+
+    PIECE_S = 0.2
+
+    def __init__(self) -> None:
+        self.piece = 4096  # steps; doubled or halved to keep a piece near PIECE_S
+
+    def advance(self, plant: Plant, step: int, should_stop: Callable[[], bool] | None) -> bool:
+        """Advance to ``step``; False when ``should_stop`` said so first (the plant then stands
+        at an earlier step, with everything before it computed)."""
+        while step - plant.steps > self.piece and should_stop is not None:
+            start = _time.perf_counter()
+            plant.advance_to(plant.steps + self.piece)
+            took = _time.perf_counter() - start
+            if took < self.PIECE_S / 4:
+                self.piece *= 2
+            elif took > self.PIECE_S * 2 and self.piece > 1:
+                self.piece //= 2
+            if should_stop():
+                return False
+        plant.advance_to(step)
+        return True
+
+
 def run_loop(
     plant: Plant,
     total_steps: int,
@@ -179,6 +207,7 @@ def run_loop(
     the last partial block before this returns, whatever the status.
     """
     buf = _Buffers(plant, block_samples)
+    pacer = _Pacer()
     samples = 0
 
     def flush() -> None:
@@ -201,7 +230,9 @@ def run_loop(
                 status = "interrupted"
                 break
             with np.errstate(all="ignore"):  # one context per sample: entering one costs microseconds
-                plant.advance_to(step)
+                if not pacer.advance(plant, step, should_stop):
+                    status = "interrupted"
+                    break
             p, v, s = plant.state()
             t = step * dt
             failure = check_state(p, v, s, max_speed, t)

@@ -6,9 +6,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from rich.markup import escape
+
 from testbed.cli import listing, plot, run, sweep, validate, view
 from testbed.cli.common import err_console, print_input_error
-from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, InputError
+from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, EXIT_RUN_FAILED, InputError, RunError
 
 SUBCOMMANDS = (run, validate, listing, view, plot, sweep)
 
@@ -29,6 +31,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print_input_error(exc)
         return EXIT_INVALID_INPUT
+    except RunError as exc:
+        err_console.print(f"[bold red]run failed[/]: {escape(str(exc))}", soft_wrap=True)
+        return EXIT_RUN_FAILED
     except KeyboardInterrupt:
         err_console.print("interrupted")
         return EXIT_INTERRUPTED

@@ -102,7 +102,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             return EXIT_TERMINATED if stop.signal == signal.SIGTERM else EXIT_INTERRUPTED
     if summary["passed"]:
         return EXIT_OK
-    if summary["status"] == "diverged":
+    if summary["status"] in ("diverged", "failed"):
         f = summary.get("failure", {})
         err_console.print(f"[red]run failed[/]: at t = {f.get('time')} s, {f.get('reason')}")
         return EXIT_RUN_FAILED

@@ -6,6 +6,7 @@ from typing import Any
 
 import yaml
 
+from testbed.config.yaml_io import YamlLimitError, safe_value
 from testbed.errors import InputError
 
 
@@ -28,7 +29,9 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         if part:
             path.append(part)
     try:
-        parsed = yaml.safe_load(value)
+        parsed = safe_value(value)
+    except YamlLimitError as exc:
+        raise InputError(f"value of {key!r}: {exc.message}", file="--set", field=key) from None
     except yaml.YAMLError as exc:
         raise InputError(f"value {value!r} is not valid YAML: {exc}", file="--set", field=key) from exc
     return path, parsed

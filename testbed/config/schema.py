@@ -186,6 +186,9 @@ class SimSpec(StrictModel):
     def _steps(self) -> SimSpec:
         if self.dt > self.duration:
             raise ValueError(f"dt ({self.dt}) must not exceed duration ({self.duration})")
+        if self.duration / self.dt > 2.0**53:  # step indices and times stay exact below 2^53
+            raise ValueError(f"duration / dt = {self.duration / self.dt:.3g} steps, more than 2^53 (about 9e15); "
+                             "use a larger dt (or a shorter duration)")
         return self
 
 

@@ -45,7 +45,7 @@ def pool_engine(tasks: list[dict[str, Any]], workers: int, stop: Callable[[], bo
         limit = 1 if solo else workers
         source = suspects if solo else queue
         pool = ProcessPoolExecutor(max_workers=limit, mp_context=ctx, initializer=init_worker,
-                                   initargs=(event, None if log is None else str(log)))
+                                   initargs=(event, None if log is None else str(log), os.getpid()))
         inflight: dict[Future[dict[str, Any]], dict[str, Any]] = {}
         broken = False
         try:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import shutil
 import signal
 import sys
 import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -17,7 +19,7 @@ from typing import Any
 
 from testbed.api import run
 from testbed.config.schema import Expectation
-from testbed.errors import InputError
+from testbed.errors import EXIT_TERMINATED, InputError
 from testbed.metrics.expect import MetricError, evaluate_expectations, lookup
 from testbed.studies.expand import RunSpec, Sweep
 from testbed.studies.spec import metric_value, parse_metric
@@ -28,11 +30,14 @@ _STOP_EVENT: Any = None
 _TERMINATED = False
 
 
-def init_worker(event: Any, log: str | None = None) -> None:
+def init_worker(event: Any, log: str | None = None, parent: int | None = None) -> None:
     """Pool workers: Ctrl-C is the parent's to handle; SIGTERM or the parent's event stop the run.
-    What a worker prints (native libraries included) goes to ``log`` rather than over the progress."""
+    What a worker prints (native libraries included) goes to ``log`` rather than over the progress.
+    A worker ends when the sweep process ``parent`` (pid) dies, however it dies (see :func:`die_with`)."""
     global _STOP_EVENT
     _STOP_EVENT = event
+    if parent is not None:
+        die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if log is not None:
         fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
@@ -47,6 +52,38 @@ def init_worker(event: Any, log: str | None = None) -> None:
         _TERMINATED = True
 
     signal.signal(signal.SIGTERM, _term)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with(parent: int) -> None:
+    """End this process when ``parent`` does: the kernel's parent-death signal (for the process that
+    forked this one: the forkserver, which exits with the sweep) and a thread that polls ``parent``
+    (a sweep killed with SIGKILL cannot tell its workers; results could not reach it anyway)."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the thread alone
+        pass
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() == 1 or not _alive(parent):
+                os._exit(EXIT_TERMINATED)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def worker_should_stop() -> bool:

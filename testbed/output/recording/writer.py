@@ -38,6 +38,7 @@ decimated in time to a fixed budget of points and segments.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -393,11 +394,21 @@ class Recorder:
 
     # -- the end ------------------------------------------------------------------------------
 
-    def close(self, summary: Mapping[str, Any] | None) -> None:
-        """Write the summary document and the references' last point, flush and finish the file."""
+    def close(self, summary: Mapping[str, Any] | None) -> str | None:
+        """Write the summary document and the references' last point, flush and finish the file.
+
+        Returns None, or why the file could not be written (a full disk: Rerun's file writer
+        stops, and flushing then fails), so that the run can say so in its summary."""
         if self.closed:
-            return
+            return None
         self.closed = True
+        try:
+            self._finish(summary)
+        except RuntimeError as exc:  # rerun raises RuntimeError when its writer thread is gone
+            return write_problem(self.path, str(exc))
+        return None
+
+    def _finish(self, summary: Mapping[str, Any] | None) -> None:
         try:
             if self.t_last is not None and self.t_last != self.t_first:
                 self._send_references(self.t_last)
@@ -420,3 +431,14 @@ class Recorder:
 
     def __exit__(self, *exc: object) -> None:
         self.close(None)
+
+
+def write_problem(path: Path, error: str) -> str:
+    """Why writing ``path`` failed, in words: the disk's state where it explains the error."""
+    try:
+        st = os.statvfs(path.parent)
+        full = st.f_bavail * st.f_frsize < 1 << 16
+    except OSError:
+        full = False
+    cause = "no space left on the device" if full else "the file could not be written"
+    return f"writing {path} failed ({cause}; Rerun: {error}); the recording is cut short"
