@@ -19,7 +19,9 @@ def find_scenario(ref: str) -> Path:
     for candidate in (SCENARIO_DIR / ref, SCENARIO_DIR / f"{ref}.yaml", SCENARIO_DIR / f"{ref}.yml"):
         if candidate.is_file():
             return candidate
-    matches = sorted(SCENARIO_DIR.rglob(f"{Path(ref).name}.yaml")) if SCENARIO_DIR.is_dir() else []
+    # by name, never as a pattern: "**" or "*" are names that match nothing
+    name = f"{Path(ref).name}.yaml"
+    matches = sorted(q for q in SCENARIO_DIR.rglob("*.yaml") if q.name == name) if SCENARIO_DIR.is_dir() else []
     if len(matches) == 1:
         return matches[0]
     if p.suffix in (".yaml", ".yml") or (os.sep in ref and not matches):

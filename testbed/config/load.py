@@ -16,7 +16,7 @@ from testbed.config.checks import check, resolve_models
 from testbed.config.messages import line_of, validation_errors
 from testbed.config.model import scenario_model
 from testbed.config.overrides import apply_override, parse_override
-from testbed.config.paths import parse_path
+from testbed.config.paths import format_path, parse_path
 from testbed.config.schema import Scenario
 from testbed.config.yaml_io import Lines, read_yaml
 from testbed.errors import InputError, collected
@@ -54,15 +54,32 @@ def validate(data: Any, file: str, lines: Lines | None = None, overrides: Overri
     try:
         scn = model.model_validate(data)
     except ValidationError as exc:
-        raise collected(validation_errors(exc, file, lines, model).errors) from None
+        raise collected(_blame_overrides(validation_errors(exc, file, lines, model).errors, overrides)) from None
     problems = [*resolve_models(scn, file), *check(scn)]
     for p in problems:
         p.file = file
         if p.field and p.line is None:
             p.line = line_of(lines, parse_path(p.field))
     if problems:
-        raise collected(problems)
+        raise collected(_blame_overrides(problems, overrides))
     return scn
+
+
+def _blame_overrides(errors: list[InputError], overrides: Overrides) -> list[InputError]:
+    """Problems at (or below, or above) a field that ``--set`` gave name ``--set``, not a line of the file."""
+    keys = list(overrides) if isinstance(overrides, Mapping) else [str(t).partition("=")[0] for t in overrides]
+    given = []
+    for key in keys:
+        try:
+            given.append(format_path(parse_path(str(key).strip())))
+        except ValueError:
+            continue
+    for e in errors:
+        f = e.field or ""
+        if f and any(f == g or f.startswith((g + ".", g + "[")) or g.startswith((f + ".", f + "["))
+                     for g in given):
+            e.file, e.line = "--set", None
+    return errors
 
 
 def load_scenario(path: str | Path, overrides: Overrides = ()) -> tuple[Scenario, Lines]:

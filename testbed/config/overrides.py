@@ -15,6 +15,8 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
     if "=" not in text:
         raise InputError(f"--set expects KEY=VALUE, got {text!r}", file="--set")
     key, _, value = text.partition("=")
+    if key.count("[") != key.count("]"):
+        raise InputError(f"unclosed bracket in {key!r}; expected KEY[INDEX]=VALUE", file="--set", field=key)
     path: list[str | int] = []
     for part in key.strip().split("."):
         while "[" in part:

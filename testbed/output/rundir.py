@@ -18,7 +18,7 @@ def output_dir(name: str, out: str | Path | None, force: bool) -> Path:
     """``out`` as given (an existing run there needs ``force``), else a fresh runs/<name>[-k]."""
     if out is not None:
         d = Path(out)
-        _check_writable_path(d)
+        check_output_path(d)
         if d.is_dir() and any(d.iterdir()) and not force:
             raise InputError("the output directory already holds files; pass --force to overwrite them", file=str(d))
         return d
@@ -27,11 +27,11 @@ def output_dir(name: str, out: str | Path | None, force: bool) -> Path:
     while d.is_dir() and any(d.iterdir()):
         k += 1
         d = base.with_name(f"{name}-{k}")
-    _check_writable_path(d)
+    check_output_path(d)
     return d
 
 
-def _check_writable_path(d: Path) -> None:
+def check_output_path(d: Path) -> None:
     """InputError (naming ``d``) when ``d`` cannot become a directory: a file, a dangling link, below a file."""
     try:
         _check_kind(d)

@@ -12,31 +12,57 @@ from pathlib import Path
 from typing import Any
 
 from testbed.errors import InputError
-from testbed.files import atomic_path, write_atomic
+from testbed.files import MARKER, DirectoryLock, atomic_path, write_atomic
+from testbed.output.rundir import check_output_path, take_directory
 from testbed.studies.execute import cell
 from testbed.studies.expand import Sweep
 from testbed.studies.spec import FINAL_STATUSES, FIXED_COLUMNS, FORMAT
 
 # --- the output directory ------------------------------------------------------------------------
 
-OWN_FILES = ("rows.jsonl", "results.csv", "results.parquet", "success.png", "sweep.json", "workers.log")
+OWN_FILES = ("rows.jsonl", "results.csv", "results.parquet", "success.png", "sweep.json", "workers.log", MARKER)
 
 
-def prepare_out(sweep: Sweep, out: str | None, *, resume: bool, force: bool) -> tuple[Path, dict[int, dict[str, Any]]]:
-    """The output directory and the rows already finished there (``resume``)."""
+def claim_out(sweep: Sweep, out: str | None, *, resume: bool,
+              force: bool) -> tuple[Path, dict[int, dict[str, Any]], DirectoryLock]:
+    """The output directory, locked for this process (two sweeps, or two --resume, never write one
+    directory at once), and the rows already finished there. A directory this call created is
+    removed again when it refuses."""
+    d = _out_dir(sweep, out, resume)
+    check_output_path(d)
+    existed = d.exists()
+    lock = take_directory(d, "sweep")
+    try:
+        d, rows = prepare_out(sweep, d, resume=resume, force=force)
+    except BaseException:
+        lock.release()
+        if not existed:
+            shutil.rmtree(d, ignore_errors=True)
+        else:
+            lock.finish()
+        raise
+    return d, rows, lock
+
+
+def _out_dir(sweep: Sweep, out: str | None, resume: bool) -> Path:
     if out is not None:
         d = Path(out)
     else:
         d = Path("runs") / sweep.name
         if not resume:
             k = 1
-            while d.exists() and any(d.iterdir()):
+            while d.is_dir() and any(d.iterdir()):
                 k += 1
                 d = d.with_name(f"{sweep.name}-{k}")
+    return d
+
+
+def prepare_out(sweep: Sweep, d: Path, *, resume: bool, force: bool) -> tuple[Path, dict[int, dict[str, Any]]]:
+    """The output directory ``d`` (locked by the caller) and the rows already finished there (``resume``)."""
     meta = d / "sweep.json"
     if resume:
         if not meta.is_file():
-            if d.exists() and any(d.iterdir()):
+            if any(p.name != MARKER for p in d.iterdir()):
                 raise InputError("there is no sweep.json here to resume from", file=str(d))
             return _start(sweep, d), {}
         try:
@@ -47,8 +73,8 @@ def prepare_out(sweep: Sweep, out: str | None, *, resume: bool, force: bool) -> 
             raise InputError("the sweep definition (or its base scenario) changed since this directory was started, "
                              "so its rows would not belong to one table; run it into a new --out, or --force to "
                              "start over here", file=str(meta), field="hash")
-        return d, read_journal(d / "rows.jsonl")
-    if d.exists() and any(d.iterdir()):
+        return d, read_journal(d / "rows.jsonl", len(sweep.runs))
+    if any(p.name != MARKER for p in d.iterdir()):
         if not force:
             raise InputError("the output directory already holds files; --resume continues a sweep, --force starts "
                              "over", file=str(d))
@@ -82,8 +108,9 @@ def _start(sweep: Sweep, d: Path) -> Path:
     return d
 
 
-def read_journal(path: Path) -> dict[int, dict[str, Any]]:
-    """Finished rows by index; a torn last line (the process died while writing it) is dropped."""
+def read_journal(path: Path, total: int | None = None) -> dict[int, dict[str, Any]]:
+    """Finished rows by index; a torn last line (the process died while writing it) is dropped, and
+    so is a row whose index is not one of the sweep's ``total`` runs (0 .. total - 1)."""
     rows: dict[int, dict[str, Any]] = {}
     if not path.is_file():
         return rows
@@ -98,8 +125,11 @@ def read_journal(path: Path) -> dict[int, dict[str, Any]]:
             row = json.loads(line)
         except json.JSONDecodeError:
             continue
-        if isinstance(row, dict) and isinstance(row.get("index"), int) and row.get("status") in FINAL_STATUSES:
-            rows[row["index"]] = row
+        if not isinstance(row, dict) or row.get("status") not in FINAL_STATUSES:
+            continue
+        index = row.get("index")
+        if isinstance(index, int) and not isinstance(index, bool) and (total is None or 0 <= index < total):
+            rows[index] = row
     return rows
 
 

@@ -16,7 +16,7 @@ from testbed.studies.engines import import_ray, pool_engine, ray_engine, serial_
 from testbed.studies.execute import make_task
 from testbed.studies.expand import Sweep, load_sweep
 from testbed.studies.figure import make_figure
-from testbed.studies.journal import prepare_out, table_rows, write_results
+from testbed.studies.journal import claim_out, table_rows, write_results
 from testbed.studies.spec import FINAL_STATUSES
 from testbed.studies.validate import validate_runs
 
@@ -59,7 +59,7 @@ def run_sweep(
 ) -> SweepOutcome:
     """Validate, run (or continue) and tabulate a sweep; see the module docstring."""
     sweep = load_sweep(path)
-    validate_runs(sweep)
+    validate_runs(sweep, should_stop)
     if engine == "ray":
         import_ray()
     elif engine != "local":
@@ -68,7 +68,20 @@ def run_sweep(
         raise InputError("--address names a Ray cluster; use it with --engine ray", file="--address")
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}", file="--workers")
-    d, rows = prepare_out(sweep, out, resume=resume, force=force)
+    d, rows, lock = claim_out(sweep, out, resume=resume, force=force)
+    try:
+        outcome = _run_pending(sweep, d, rows, engine, address, workers, record, should_stop, on_start, on_row)
+    finally:
+        lock.finish()
+        lock.release()
+    if figure and rows:
+        outcome.figure, outcome.figure_message = make_figure(sweep, outcome.table, d / "success.png")
+    return outcome
+
+
+def _run_pending(sweep: Sweep, d: Path, rows: dict[int, dict[str, Any]], engine: str, address: str | None,
+                 workers: int | None, record: bool, should_stop: Callable[[], bool] | None,
+                 on_start: Callable[[Sweep, Path, int], None] | None, on_row: Reporter | None) -> SweepOutcome:
     stop = should_stop or (lambda: False)
     pending = [r for r in sweep.runs if r.index not in rows]
     if on_start is not None:
@@ -108,10 +121,7 @@ def run_sweep(
             closer()
         journal.close()
         files = write_results(sweep, d, rows)
-    outcome = SweepOutcome(sweep, d, rows, complete=len(rows) == len(sweep.runs), ran=ran, files=files)
-    if figure and rows:
-        outcome.figure, outcome.figure_message = make_figure(sweep, outcome.table, d / "success.png")
-    return outcome
+    return SweepOutcome(sweep, d, rows, complete=len(rows) == len(sweep.runs), ran=ran, files=files)
 
 
 def write_run_summary(d: Path, index: int, summary: dict[str, Any]) -> None:

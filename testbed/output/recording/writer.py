@@ -41,6 +41,7 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import replace
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -85,6 +86,12 @@ from testbed.output.recording.layout import (
     recording_id,
 )
 from testbed.output.recording.styles import Look, log_extra_style, log_static
+
+
+# Chunks leave the batcher only at the explicit flushes below, never on a timer or a size: the
+# file's chunk order is then the order of the calls, whatever the machine's load.
+DETERMINISTIC_BATCHING = rr.ChunkBatcherConfig(flush_tick=timedelta(days=3650), flush_num_bytes=1 << 62,
+                                               flush_num_rows=1 << 62)
 
 
 def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
@@ -158,7 +165,7 @@ class Recorder:
         # layout (camera, axis ranges) belongs to this scenario
         self.rec = rr.RecordingStream(
             application_id(scn.name), recording_id=recording_id(scn.name, scn.initial.seed),
-            send_properties=False,
+            send_properties=False, batcher_config=DETERMINISTIC_BATCHING,
         )
         self.rec.set_log_time_enabled(False)
         self.rec.set_log_tick_enabled(False)
