@@ -8,19 +8,22 @@ The Python API (what the command line and the sweeps call):
   (or entry points in the groups ``formation_testbed.laws``, ``.vehicles``, ``.trackers``).
 """
 
-from testbed.api import RunResult, load, run
-from testbed.config.schema import Scenario
-from testbed.errors import InputError, InputErrors
-from testbed.output.samples import Samples
-from testbed.plugins import (
-    LawContext,
-    LawParams,
-    TrackerOptions,
-    register_law,
-    register_tracker,
-    register_vehicle,
-)
-from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
+from testbed.signals import quiet_interrupt_while_importing
+
+with quiet_interrupt_while_importing():
+    from testbed.api import RunResult, load, run
+    from testbed.config.schema import Scenario
+    from testbed.errors import InputError, InputErrors
+    from testbed.output.samples import Samples
+    from testbed.plugins import (
+        LawContext,
+        LawParams,
+        TrackerOptions,
+        register_law,
+        register_tracker,
+        register_vehicle,
+    )
+    from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
 
 __all__ = [
     "InputError",

@@ -8,6 +8,7 @@ EXIT_INVALID_INPUT = 2
 EXIT_RUN_FAILED = 3
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away (``testbed schema | head``)
 
 
 class InputError(Exception):

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
@@ -34,3 +39,25 @@ class StopOnSignal:
     def __exit__(self, *exc: object) -> None:
         for sig, old in self._old.items():
             signal.signal(sig, old)
+
+
+def _quit_quietly(signum: int, frame: FrameType | None) -> None:
+    sys.stderr.write("interrupted\n")
+    os._exit(130)  # EXIT_INTERRUPTED (testbed.errors cannot be imported this early)
+
+
+@contextmanager
+def quiet_interrupt_while_importing() -> Iterator[None]:
+    """Ctrl-C while the package imports (seconds on a cold machine) exits 130 without a traceback.
+
+    Only where Python's own handler is in place (the main thread, no handler of the caller's);
+    restored afterwards, so that a program importing the package keeps its KeyboardInterrupt."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    signal.signal(signal.SIGINT, _quit_quietly)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)

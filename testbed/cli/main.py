@@ -3,14 +3,25 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
-from rich.markup import escape
+from testbed.signals import quiet_interrupt_while_importing
 
-from testbed.cli import listing, plot, run, sweep, validate, view
-from testbed.cli.common import err_console, print_input_error
-from testbed.errors import EXIT_INTERRUPTED, EXIT_INVALID_INPUT, EXIT_RUN_FAILED, InputError, RunError
+with quiet_interrupt_while_importing():
+    from rich.markup import escape
+
+    from testbed.cli import listing, plot, run, sweep, validate, view
+    from testbed.cli.common import err_console, print_input_error
+    from testbed.errors import (
+        EXIT_BROKEN_PIPE,
+        EXIT_INTERRUPTED,
+        EXIT_INVALID_INPUT,
+        EXIT_RUN_FAILED,
+        InputError,
+        RunError,
+    )
 
 SUBCOMMANDS = (run, validate, listing, view, plot, sweep)
 
@@ -37,7 +48,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         err_console.print("interrupted")
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # ``testbed schema | head``: the reader has what it wanted
+        _discard_stdout()
+        return EXIT_BROKEN_PIPE
     return code
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null, so that flushing it at exit raises nothing more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

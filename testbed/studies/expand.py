@@ -100,7 +100,8 @@ def load_sweep(path: str | Path) -> Sweep:
     base_data, _ = read_yaml(base)  # a readable YAML file (its problems are reported against it)
     if not isinstance(base_data, dict):
         raise InputError(f"the base scenario {base} holds a {type(base_data).__name__}, not a mapping of scenario "
-                         "fields (name, formation, guidance, ...)", file=str(file), field="base", line=line_of(lines, ("base",)))
+                         "fields (name, formation, guidance, ...)", file=str(file), field="base",
+                         line=line_of(lines, ("base",)))
     name = spec.name or re.sub(r"[^A-Za-z0-9_.\-]", "-", file.stem)
     sweep = Sweep(spec, file, lines, base, base.read_text(encoding="utf-8"), name, [], [], [])
     _check_keys(sweep)

@@ -87,7 +87,6 @@ from testbed.output.recording.layout import (
 )
 from testbed.output.recording.styles import Look, log_extra_style, log_static
 
-
 # Chunks leave the batcher only at the explicit flushes below, never on a timer or a size: the
 # file's chunk order is then the order of the calls, whatever the machine's load.
 DETERMINISTIC_BATCHING = rr.ChunkBatcherConfig(flush_tick=timedelta(days=3650), flush_num_bytes=1 << 62,
