@@ -10,20 +10,23 @@ The Python API (what the command line and the sweeps call):
 
 from testbed.signals import quiet_interrupt_while_importing
 
-with quiet_interrupt_while_importing():
-    from testbed.api import RunResult, load, run
-    from testbed.config.schema import Scenario
-    from testbed.errors import InputError, InputErrors
-    from testbed.output.samples import Samples
-    from testbed.plugins import (
-        LawContext,
-        LawParams,
-        TrackerOptions,
-        register_law,
-        register_tracker,
-        register_vehicle,
-    )
-    from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
+_imported = quiet_interrupt_while_importing()  # Ctrl-C from here on: exit 130, quietly
+from testbed.api import RunResult, load, run
+from testbed.config.schema import Scenario
+from testbed.errors import InputError, InputErrors
+from testbed.output.samples import Samples
+from testbed.plugins import (
+    LawContext,
+    LawParams,
+    TrackerOptions,
+    register_law,
+    register_tracker,
+    register_vehicle,
+)
+from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
+
+_imported()
+
 
 __all__ = [
     "InputError",

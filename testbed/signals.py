@@ -6,8 +6,7 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from types import FrameType
 from typing import Any
 
@@ -46,18 +45,19 @@ def _quit_quietly(signum: int, frame: FrameType | None) -> None:
     os._exit(130)  # EXIT_INTERRUPTED (testbed.errors cannot be imported this early)
 
 
-@contextmanager
-def quiet_interrupt_while_importing() -> Iterator[None]:
-    """Ctrl-C while the package imports (seconds on a cold machine) exits 130 without a traceback.
+def quiet_interrupt_while_importing() -> Callable[[], None]:
+    """Ctrl-C while the package imports (seconds on a cold machine) exits 130 without a traceback;
+    call the result when the imports are done.
 
     Only where Python's own handler is in place (the main thread, no handler of the caller's);
     restored afterwards, so that a program importing the package keeps its KeyboardInterrupt."""
     if threading.current_thread() is not threading.main_thread() \
             or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
-        yield
-        return
+        return lambda: None
     signal.signal(signal.SIGINT, _quit_quietly)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    def restore() -> None:
+        if signal.getsignal(signal.SIGINT) is _quit_quietly:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    return restore

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -17,6 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from testbed.api import load, plant_of
+from testbed.assemble.build import build
 from testbed.cli.main import main
 from testbed.config.yaml_io import MAX_BYTES, MAX_DEPTH, MAX_NODES, read_yaml
 from testbed.errors import InputError
@@ -92,15 +95,13 @@ def test_shared_aliases_within_the_budget_still_load(tmp_path: Path) -> None:
     assert data["formation"]["shape"]["triangle"] == {"side": 1.0} and lines[("other",)] == 3
 
 
-_YAML_ALPHABET = st.sampled_from(list("ab01:-[]{},&*!|>'\"#% \n\t") + ["&a ", "*a", "&b ", "*b", "<<: ", "!!str "])
+_YAML_ALPHABET = st.sampled_from([*"ab01:-[]{},&*!|>'\"#% \n\t", "&a ", "*a", "&b ", "*b", "<<: ", "!!str "])
 
 
 @settings(max_examples=150, deadline=1000, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(_YAML_ALPHABET, max_size=120).map("".join))
 def test_fuzzed_text_loads_or_is_refused_within_the_deadline(text: str) -> None:
     """Any text: data or an InputError (never another exception), each example within 1 s."""
-    import tempfile
-
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "f.yaml"
         p.write_text(text, encoding="utf-8")
@@ -255,9 +256,6 @@ def test_set_errors_name_set(setting: str, fragment: str, capsys: pytest.Capture
 def test_advancing_in_pieces_gives_the_same_run_bit_for_bit() -> None:
     """The loop advances long gaps between samples in pieces (to poll the stop flag): the samples are
     exactly those of one advance per sample."""
-    from testbed.api import load, plant_of
-    from testbed.assemble.build import build
-
     scn = load("paper/tetra-estimator", ["sim.duration=20", "sim.backend=numpy"])
 
     class Keep:

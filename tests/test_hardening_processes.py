@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import resource
 import signal
 import subprocess
@@ -34,7 +33,8 @@ def _started(out: Path) -> Callable[[], bool]:
 def test_a_killed_force_rerun_leaves_a_directory_marked_incomplete(tmp_path: Path) -> None:
     out = tmp_path / "run"
     done = subprocess.run([*CLI, "run", "paper/tetra-motion", "--out", str(out), "--quiet",
-                           "--set", "sim.duration=0.1", "--set", "expect=[]"], capture_output=True, text=True, timeout=120)
+                           "--set", "sim.duration=0.1", "--set", "expect=[]"],
+                          capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and (out / "summary.json").is_file()
     proc = subprocess.Popen([*CLI, "run", "paper/tetra-estimator", "--out", str(out), "--force", *LONG],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -9,19 +9,22 @@ from collections.abc import Sequence
 
 from testbed.signals import quiet_interrupt_while_importing
 
-with quiet_interrupt_while_importing():
-    from rich.markup import escape
+_imported = quiet_interrupt_while_importing()  # Ctrl-C from here on: exit 130, quietly
+from rich.markup import escape
 
-    from testbed.cli import listing, plot, run, sweep, validate, view
-    from testbed.cli.common import err_console, print_input_error
-    from testbed.errors import (
-        EXIT_BROKEN_PIPE,
-        EXIT_INTERRUPTED,
-        EXIT_INVALID_INPUT,
-        EXIT_RUN_FAILED,
-        InputError,
-        RunError,
-    )
+from testbed.cli import listing, plot, run, sweep, validate, view
+from testbed.cli.common import err_console, print_input_error
+from testbed.errors import (
+    EXIT_BROKEN_PIPE,
+    EXIT_INTERRUPTED,
+    EXIT_INVALID_INPUT,
+    EXIT_RUN_FAILED,
+    InputError,
+    RunError,
+)
+
+_imported()
+
 
 SUBCOMMANDS = (run, validate, listing, view, plot, sweep)
 
