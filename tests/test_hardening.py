@@ -32,10 +32,10 @@ QUICK = ["--set", "sim.duration=0.05", "--set", "expect=[]", "--no-record", "--q
 
 
 def _refused_fast(path: Path, fragment: str) -> InputError:
-    start = time.perf_counter()
+    start = time.process_time()  # CPU time: the bound holds on a loaded machine too
     with pytest.raises(InputError) as info:
         read_yaml(path)
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     assert fragment in str(info.value)
     return info.value
 
