@@ -11,20 +11,25 @@ import json
 import os
 import tempfile
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from testbed.api import load, plant_of
 from testbed.assemble.build import build
 from testbed.cli.main import main
+from testbed.config.overrides import parse_override
+from testbed.config.timing import record_every, total_steps
 from testbed.config.yaml_io import MAX_BYTES, MAX_DEPTH, MAX_NODES, read_yaml
 from testbed.errors import InputError
 from testbed.files import MARKER, DirectoryLock
 from testbed.loop import run_loop
+from testbed.output.recording.writer import Recorder
 from testbed.studies.journal import read_journal
 
 CORPUS = Path(__file__).parent / "bad_inputs"
@@ -273,3 +278,36 @@ def test_advancing_in_pieces_gives_the_same_run_bit_for_bit() -> None:
         results.append(np.concatenate(keep.p))
     assert results[0].shape == results[1].shape == (3, 4, 3)
     np.testing.assert_array_equal(results[0], results[1])
+
+
+# --- speed of refusal, bounded memory ----------------------------------------------------------------
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.from_regex(r"[-+]?[0-9_]{0,4}\.?[0-9_]{0,4}([eE][-+]?[0-9]{1,3})?", fullmatch=True))
+def test_override_numbers_read_as_yaml_reads_them(text: str) -> None:
+    """The fast path for numeric --set values gives what PyYAML gives, type included."""
+    value = parse_override(f"a={text}")[1]
+    expected = yaml.safe_load(text)
+    assert value == expected or (value != value and expected != expected)
+    assert type(value) is type(expected)
+
+
+def test_a_long_run_recorded_at_every_step_allocates_nothing_in_proportion_to_its_duration(tmp_path: Path) -> None:
+    """record.every 1 over 1e9 s (1e12 samples): what is allocated before the first step is the
+    recorder's and the buffers' fixed size, not a list of samples."""
+    scn = load("paper/tetra-motion", ["sim.duration=1e9", "record.every=1", "expect=[]"])
+    built = build(scn, "<scenario>")
+    tracemalloc.start()
+    try:
+        plant = plant_of(built)
+        recorder = Recorder(built, tmp_path / "r.rrd")
+        stopped = iter([False, False, True])
+        result = run_loop(plant, total_steps(scn), record_every(scn), observers=[recorder],
+                          should_stop=lambda: next(stopped))
+        recorder.close(None)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert result.status == "interrupted" and total_steps(scn) == 10**12
+    assert peak < 64 << 20, f"{peak / 2**20:.0f} MiB"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
@@ -31,12 +32,29 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         if part:
             path.append(part)
     try:
-        parsed = safe_value(value)
+        parsed = _plain_number(value)
+        if parsed is None:
+            parsed = safe_value(value)
     except YamlLimitError as exc:
         raise InputError(f"value of {key!r}: {exc.message}", file="--set", field=key) from None
     except yaml.YAMLError as exc:
         raise InputError(f"value {value!r} is not valid YAML: {exc}", file="--set", field=key) from exc
     return path, parsed
+
+
+# The numbers PyYAML reads as int or float exactly as Python does (no "_", no "1e5" without a
+# dot, which YAML 1.1 reads as a string): a sweep's overrides are mostly such numbers, and
+# reading them without a YAML parser makes validating thousands of runs several times faster.
+_INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
+_FLOAT = re.compile(r"[-+]?[0-9]+\.[0-9]*(?:[eE][-+][0-9]+)?")
+
+
+def _plain_number(text: str) -> int | float | None:
+    if _INT.fullmatch(text):
+        return int(text)
+    if _FLOAT.fullmatch(text):
+        return float(text)
+    return None
 
 
 def apply_override(data: Any, path: list[str | int], value: Any, *, label: str) -> Any:
