@@ -18,8 +18,9 @@ class StopOnSignal:
     second signal raises KeyboardInterrupt at once. ``signal`` tells which one arrived.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, *, immediate: bool = False) -> None:
         self.signal: int | None = None
+        self.immediate = immediate  # while True, a signal raises KeyboardInterrupt (nothing to save yet)
         self._old: dict[int, Any] = {}
 
     def __enter__(self) -> StopOnSignal:
@@ -28,7 +29,8 @@ class StopOnSignal:
         return self
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signal is not None:  # a second Ctrl-C: stop now
+        if self.signal is not None or self.immediate:  # a second Ctrl-C, or nothing written yet: stop now
+            self.signal = signum
             raise KeyboardInterrupt
         self.signal = signum
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import resource
 import signal
 import subprocess
@@ -174,3 +175,46 @@ def test_a_killed_sweep_leaves_no_workers_behind(tmp_path: Path) -> None:
     proc.kill()
     proc.wait(timeout=30)
     _wait(lambda: not any(_alive(k) for k in kids), 20)
+
+
+RERUN = Path(sys.executable).with_name("rerun")
+BUSY = "import time\nwhile True:\n    sum(i * i for i in range(10000))\n"
+
+
+@pytest.mark.skipif(not RERUN.exists(), reason="the rerun program is not installed")
+def test_recordings_of_a_vehicle_scenario_are_identical_on_a_loaded_machine(tmp_path: Path) -> None:
+    """Chunk order in the file must not depend on when Rerun's threads get the CPU: two runs, each
+    beside busy processes that take every core, record the same content."""
+    busy = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(max(2, os.cpu_count() or 2))]
+    try:
+        files = []
+        for tag in ("a", "b"):
+            out = tmp_path / tag
+            proc = subprocess.run([*CLI, "run", "vehicles/mixed-fleet", "--out", str(out), "--quiet",
+                                   "--set", "sim.duration=0.5", "--set", "expect=[]"],
+                                  capture_output=True, text=True, timeout=300)
+            assert proc.returncode == 0, proc.stderr
+            files.append(out / "recording.rrd")
+    finally:
+        for b in busy:
+            b.kill()
+            b.wait()
+    cmp = subprocess.run([str(RERUN), "rrd", "compare", *map(str, files)], capture_output=True, text=True)
+    assert cmp.returncode == 0, cmp.stdout + cmp.stderr
+
+
+def test_ctrl_c_while_a_sweep_validates_stops_at_once_and_leaves_no_directory(tmp_path: Path) -> None:
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: paper/tetra-estimator\nvary: {initial.seed: {randint: [0, 1000000]}}\nsamples: 20000\n"
+                     "set: {sim.duration: 0.5, expect: []}\nmetrics: [status]\n")
+    out = tmp_path / "o"
+    proc = subprocess.Popen([*CLI, "sweep", str(sweep), "--out", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(8.0)  # imports, reading and expanding; then validating 20,000 runs takes minutes
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert time.monotonic() - sent < 5.0
+    assert not out.exists()

@@ -54,6 +54,7 @@ def _cmd_sweep(args: argparse.Namespace, err: Any) -> int:
 
     def on_start(sweep: Sweep, d: Path, done: int) -> None:
         nonlocal progress, task_id
+        stop.immediate = False  # from here on a signal stops the runs and keeps their rows
         current.append(sweep)
         if not args.quiet:
             resumed = f", {done} done before" if done else ""
@@ -79,7 +80,8 @@ def _cmd_sweep(args: argparse.Namespace, err: Any) -> int:
             err.print(f"{mark} run {row['index']} ({params}) {row['status']}{wall}{extra}", markup=False,
                       soft_wrap=True)
 
-    with StopOnSignal() as stop:
+    stop = StopOnSignal(immediate=True)  # reading and validating the sweep: Ctrl-C stops at once
+    with stop:
         try:
             outcome = run_sweep(args.sweep, out=args.out, engine=args.engine, address=args.address,
                                 workers=args.workers, resume=args.resume, force=args.force, record=args.record,
