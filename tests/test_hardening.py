@@ -311,3 +311,26 @@ def test_a_long_run_recorded_at_every_step_allocates_nothing_in_proportion_to_it
         tracemalloc.stop()
     assert result.status == "interrupted" and total_steps(scn) == 10**12
     assert peak < 64 << 20, f"{peak / 2**20:.0f} MiB"
+
+
+# --- plot and view of recordings that are empty or cut short ------------------------------------------
+
+
+@pytest.mark.parametrize("keep", [0.0, 0.5, 0.999])
+def test_plot_and_view_of_an_empty_or_cut_recording_say_so(keep: float, tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["run", "paper/tetra-motion", "--out", str(out), "--quiet", "--set", "sim.duration=2",
+                 "--set", "expect=[]"]) == 0
+    rrd = out / "recording.rrd"
+    raw = rrd.read_bytes()
+    rrd.write_bytes(raw[: int(keep * len(raw))])
+    capsys.readouterr()
+    code = main(["plot", str(out), "--out", str(tmp_path / "plots")])
+    captured = capsys.readouterr()
+    if code == 0:  # what was flushed before the cut is plotted
+        assert keep > 0 and captured.out.strip() and "Traceback" not in captured.err
+    else:
+        assert code == 2 and f"error: {rrd}" in captured.err.replace("\n", "")
+    if keep == 0.0:
+        assert main(["view", str(out)]) == 2 and "the recording is empty" in capsys.readouterr().err

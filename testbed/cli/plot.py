@@ -16,6 +16,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
     except MissingMatplotlib as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INVALID_INPUT
+    if not written:
+        print(f"error: {args.path}: the recording holds no samples (the run stopped before its first block); "
+              "nothing to plot", file=sys.stderr)
+        return EXIT_INVALID_INPUT
     for p in written:
         print(p)
     return EXIT_OK

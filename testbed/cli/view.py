@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from testbed.errors import EXIT_OK, EXIT_RUN_FAILED
+from testbed.errors import EXIT_OK, EXIT_RUN_FAILED, InputError
 from testbed.output.viewer import (
     DEFAULT_WINDOW,
     has_display,
@@ -22,6 +22,8 @@ from testbed.output.viewer import (
 
 def cmd_view(args: argparse.Namespace) -> int:
     rrd = resolve_recording(args.path)
+    if rrd.is_file() and rrd.stat().st_size == 0:
+        raise InputError("the recording is empty (the run was stopped before it wrote anything)", file=str(rrd))
     if args.screenshot:
         png = Path(args.screenshot)
         print(f"rendering {rrd} headless to {png} ...", file=sys.stderr)

@@ -74,6 +74,15 @@ class RecordingData:
 
 def read_recording(path: str | Path) -> RecordingData:
     """Read the first recording of an .rrd file (complete, or cut short without a footer)."""
+    try:
+        return _read(path)
+    except RuntimeError as exc:  # rerun's reader: an empty, damaged or cut-mid-frame file
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"the file is empty, damaged or cut short in the middle of a write (Rerun: {reason})") \
+            from None
+
+
+def _read(path: str | Path) -> RecordingData:
     with warnings.catch_warnings():  # a file cut short (killed run) has no footer: fine for a full scan
         warnings.simplefilter("ignore")
         reader = rr.chunk.RrdReader(str(path))
