@@ -256,6 +256,9 @@ def run_loop(
                 progress(t, step)
     except KeyboardInterrupt:
         status = "interrupted"
+    except FloatingPointError as exc:  # a plant that cannot go on (the adaptive solver's step underflows)
+        status = "diverged"
+        failure = Failure(plant.steps * dt, None, str(exc))
     finally:
         flush()
     wall = _time.perf_counter() - start

@@ -218,3 +218,18 @@ def test_ctrl_c_while_a_sweep_validates_stops_at_once_and_leaves_no_directory(tm
     assert proc.returncode == 130 and "Traceback" not in err, err
     assert time.monotonic() - sent < 5.0
     assert not out.exists()
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+def test_a_diverged_run_prints_its_failure_and_no_numerical_warnings(integrator: str, tmp_path: Path) -> None:
+    """The printed estimator sign blows up: exit 3 with when and why, not a traceback or RuntimeWarnings
+    (the adaptive solver's step underflows before the state overflows)."""
+    proc = subprocess.run([*CLI, "run", "paper/tetra-estimator-printed-sign", "--out", str(tmp_path / "o"),
+                           "--no-record", "--quiet", "--set", "sim.max_speed=1e300", "--set", "expect=[]",
+                           "--set", f"sim.integrator={integrator}", "--set", "sim.backend=numpy"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 3, proc.stderr
+    assert "run failed: at t =" in proc.stderr
+    assert "Warning" not in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["status"] == "diverged" and summary["failure"]["reason"]
