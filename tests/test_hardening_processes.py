@@ -233,3 +233,26 @@ def test_a_diverged_run_prints_its_failure_and_no_numerical_warnings(integrator:
     assert "Warning" not in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["status"] == "diverged" and summary["failure"]["reason"]
+
+
+def test_a_read_only_file_system_is_refused_for_out_and_for_the_working_directory(tmp_path: Path) -> None:
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)], capture_output=True).returncode:
+        pytest.skip("cannot mount a read-only file system here")
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: paper/tetra-motion\nvary: {initial.seed: [0, 1]}\nset: {sim.duration: 0.05, expect: []}\n"
+                     "metrics: [status]\n")
+    try:
+        for args, cwd, named in [
+            (["run", "paper/tetra-motion", "--out", str(ro / "run")], tmp_path, str(ro / "run")),
+            (["run", "paper/tetra-motion"], ro, "runs/"),
+            (["sweep", str(sweep), "--out", str(ro / "sweep")], tmp_path, str(ro / "sweep")),
+            (["sweep", str(sweep)], ro, "runs/"),
+        ]:
+            proc = subprocess.run([*CLI, *args, "--quiet"], capture_output=True, text=True, timeout=120, cwd=cwd)
+            err = " ".join(proc.stderr.split())
+            assert proc.returncode == 2 and named in err and "Read-only file system" in err, proc.stderr
+            assert "Traceback" not in proc.stderr
+    finally:
+        subprocess.run(["umount", str(ro)], check=False)
