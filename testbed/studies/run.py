@@ -59,7 +59,7 @@ def run_sweep(
 ) -> SweepOutcome:
     """Validate, run (or continue) and tabulate a sweep; see the module docstring."""
     sweep = load_sweep(path)
-    validate_runs(sweep, should_stop)
+    validate_runs(sweep)
     if engine == "ray":
         import_ray()
     elif engine != "local":

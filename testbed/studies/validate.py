@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,15 +20,12 @@ from testbed.studies.spec import parse_metric
 # --- checking every run before any runs ----------------------------------------------------------
 
 
-def validate_runs(sweep: Sweep, should_stop: Callable[[], bool] | None = None) -> None:
+def validate_runs(sweep: Sweep) -> None:
     """Build every run's scenario (schema, rigidity, law data, vehicles, metrics); the first problem
-    is raised naming the sweep field it comes from and the run's parameters. KeyboardInterrupt
-    as soon as ``should_stop()`` (polled per run) says so: nothing has been written yet."""
+    is raised naming the sweep field it comes from and the run's parameters."""
     base_data, base_lines = read_yaml(sweep.base)
     checked_metrics: set[tuple[str, str, str]] = set()
     for run in sweep.runs:
-        if should_stop is not None and should_stop():
-            raise KeyboardInterrupt
         try:
             scn = validate(copy.deepcopy(base_data), str(sweep.base), base_lines, run.overrides)
             built = build(scn, str(sweep.base))
