@@ -220,7 +220,7 @@ def test_ctrl_c_while_a_sweep_validates_stops_at_once_and_leaves_no_directory(tm
     assert not out.exists()
 
 
-@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+@pytest.mark.parametrize("integrator", ["adaptive"])  # rk4 diverges the same way in tests/test_scenarios.py
 def test_a_diverged_run_prints_its_failure_and_no_numerical_warnings(integrator: str, tmp_path: Path) -> None:
     """The printed estimator sign blows up: exit 3 with when and why, not a traceback or RuntimeWarnings
     (the adaptive solver's step underflows before the state overflows)."""
