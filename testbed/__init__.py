@@ -9,6 +9,9 @@ The Python API (what the command line and the sweeps call):
   (or entry points in the groups ``formation_testbed.laws``, ``.vehicles``, ``.trackers``).
 """
 
+from testbed.signals import quiet_interrupt_while_importing
+
+_imported = quiet_interrupt_while_importing()  # Ctrl-C from here on: exit 130, quietly
 from testbed.api import RunResult, compare, load, run
 from testbed.config.schema import Scenario
 from testbed.errors import InputError, InputErrors
@@ -23,6 +26,9 @@ from testbed.plugins import (
     register_vehicle,
 )
 from testbed.vehicles.base import KindIndex, SceneInfo, VehicleKind
+
+_imported()
+
 
 __all__ = [
     "Comparison",

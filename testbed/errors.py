@@ -8,6 +8,7 @@ EXIT_INVALID_INPUT = 2
 EXIT_RUN_FAILED = 3
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away (``testbed schema | head``)
 
 
 class InputError(Exception):
@@ -43,3 +44,8 @@ class InputErrors(InputError):
 
     def __str__(self) -> str:
         return "\n".join(str(e) for e in self.errors)
+
+
+class RunError(Exception):
+    """A run (or sweep) that could not go on for a reason outside its input, such as a full disk
+    (exit 3); the message says what failed and where."""

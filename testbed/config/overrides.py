@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
 
+from testbed.config.yaml_io import YamlLimitError, safe_value
 from testbed.errors import InputError
 
 
@@ -14,6 +16,8 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
     if "=" not in text:
         raise InputError(f"--set expects KEY=VALUE, got {text!r}", file="--set")
     key, _, value = text.partition("=")
+    if key.count("[") != key.count("]"):
+        raise InputError(f"unclosed bracket in {key!r}; expected KEY[INDEX]=VALUE", file="--set", field=key)
     path: list[str | int] = []
     for part in key.strip().split("."):
         while "[" in part:
@@ -28,10 +32,29 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         if part:
             path.append(part)
     try:
-        parsed = yaml.safe_load(value)
+        parsed = _plain_number(value)
+        if parsed is None:
+            parsed = safe_value(value)
+    except YamlLimitError as exc:
+        raise InputError(f"value of {key!r}: {exc.message}", file="--set", field=key) from None
     except yaml.YAMLError as exc:
         raise InputError(f"value {value!r} is not valid YAML: {exc}", file="--set", field=key) from exc
     return path, parsed
+
+
+# The numbers PyYAML reads as int or float exactly as Python does (no "_", no "1e5" without a
+# dot, which YAML 1.1 reads as a string): a sweep's overrides are mostly such numbers, and
+# reading them without a YAML parser makes validating thousands of runs several times faster.
+_INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
+_FLOAT = re.compile(r"[-+]?[0-9]+\.[0-9]*(?:[eE][-+][0-9]+)?")
+
+
+def _plain_number(text: str) -> int | float | None:
+    if _INT.fullmatch(text):
+        return int(text)
+    if _FLOAT.fullmatch(text):
+        return float(text)
+    return None
 
 
 def apply_override(data: Any, path: list[str | int], value: Any, *, label: str) -> Any:

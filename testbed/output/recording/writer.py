@@ -38,8 +38,10 @@ decimated in time to a fixed budget of points and segments.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import replace
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -85,6 +87,11 @@ from testbed.output.recording.layout import (
     recording_id,
 )
 from testbed.output.recording.styles import Look, log_extra_style, log_static
+
+# Chunks leave the batcher only at the explicit flushes below, never on a timer or a size: the
+# file's chunk order is then the order of the calls, whatever the machine's load.
+DETERMINISTIC_BATCHING = rr.ChunkBatcherConfig(flush_tick=timedelta(days=3650), flush_num_bytes=1 << 62,
+                                               flush_num_rows=1 << 62)
 
 
 def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
@@ -148,7 +155,7 @@ class Recorder:
         # layout (camera, axis ranges) belongs to this scenario
         self.rec = rr.RecordingStream(
             application_id(scn.name), recording_id=recording_id(scn.name, scn.initial.seed),
-            send_properties=False,
+            send_properties=False, batcher_config=DETERMINISTIC_BATCHING,
         )
         self.rec.set_log_time_enabled(False)
         self.rec.set_log_tick_enabled(False)
@@ -384,11 +391,21 @@ class Recorder:
 
     # -- the end ------------------------------------------------------------------------------
 
-    def close(self, summary: Mapping[str, Any] | None) -> None:
-        """Write the summary document and the references' last point, flush and finish the file."""
+    def close(self, summary: Mapping[str, Any] | None) -> str | None:
+        """Write the summary document and the references' last point, flush and finish the file.
+
+        Returns None, or why the file could not be written (a full disk: Rerun's file writer
+        stops, and flushing then fails), so that the run can say so in its summary."""
         if self.closed:
-            return
+            return None
         self.closed = True
+        try:
+            self._finish(summary)
+        except RuntimeError as exc:  # rerun raises RuntimeError when its writer thread is gone
+            return write_problem(self.path, str(exc))
+        return None
+
+    def _finish(self, summary: Mapping[str, Any] | None) -> None:
         try:
             if self.t_last is not None and self.t_last != self.t_first:
                 self._send_references(self.t_last)
@@ -411,3 +428,14 @@ class Recorder:
 
     def __exit__(self, *exc: object) -> None:
         self.close(None)
+
+
+def write_problem(path: Path, error: str) -> str:
+    """Why writing ``path`` failed, in words: the disk's state where it explains the error."""
+    try:
+        st = os.statvfs(path.parent)
+        full = st.f_bavail * st.f_frsize < 1 << 16
+    except OSError:
+        full = False
+    cause = "no space left on the device" if full else "the file could not be written"
+    return f"writing {path} failed ({cause}; Rerun: {error}); the recording is cut short"
