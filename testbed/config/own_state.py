@@ -33,5 +33,7 @@ class OwnStateSpec(StrictModel):
     Kalman filter (docs/own-state.md)."""
 
     source: Literal["truth", "estimate"] = Field("truth", description="what the trackers use as their own state")
-    imu: ImuSpec = Field(default_factory=lambda: ImuSpec())
-    fixes: FixSpec = Field(default_factory=lambda: FixSpec())
+    imu: ImuSpec = Field(default_factory=lambda: ImuSpec(),
+                       description="the IMU (accelerometer and gyro) read by the filter (source: estimate)")
+    fixes: FixSpec = Field(default_factory=lambda: FixSpec(),
+                           description="position fixes (motion capture or GNSS-like) fused by the filter")
