@@ -269,7 +269,7 @@ class _EstimatorLaw(_EdgeLaw):
 class VelocityEstimatorLaw(_EstimatorLaw):
     """Theorem est: u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), d mu_hat/dt = -D_zᵀ S̄1ᵀ v.
 
-    The tail of edge k estimates mu_k from z_k and its own velocity (sign as NOTES.md §1).
+    The tail of edge k estimates mu_k from z_k and its own velocity (sign as docs/paper.md, slip 1).
     ``sign`` = +1 gives the proof's printed eq. (Vest), which diverges; kept to show the slip.
     """
 
@@ -394,7 +394,7 @@ class MotionLaw(_EdgeLaw):
     """Theorem rec: u = -c1 v - c2 B̄ D_z e + Ā z, A = c1 A_v + A_a.
 
     ``acceleration_term`` "distributed" (default) replaces A_a by an equivalent matrix on each
-    agent's own edges (NOTES.md §4); "full" uses A_a = A_v Bᵀ A_v as printed.
+    agent's own edges (docs/paper.md, slip 4); "full" uses A_a = A_v Bᵀ A_v as printed.
     """
 
     params: MotionParameters = field(default_factory=lambda: MotionParameters(np.zeros(0), np.zeros(0)))

@@ -39,7 +39,7 @@ def motion_matrix(graph: Graph, params: MotionParameters) -> FloatArray:
 def T_matrix(z_star: FloatArray, graph: Graph) -> FloatArray:
     """T(z*) = [S̄1 D_z*, |S̄2| D_z*] (n·m, 2E) so that (A_v z*) stacked = T [mu; mu_tilde].
 
-    Uses |S2| (the heads enter with +mu_tilde), as NOTES.md §3 resolves.
+    Uses |S2| (the heads enter with +mu_tilde), as docs/paper.md, slip 3 resolves.
     """
     E, m = z_star.shape
     T = np.zeros((graph.n, m, 2 * E))
@@ -92,7 +92,7 @@ def velocity_matrix(graph: Graph, params: MotionParameters) -> FloatArray:
 
 
 def acceleration_matrix(graph: Graph, A_v: FloatArray) -> FloatArray:
-    """A_a = A_v Bᵀ A_v (n, E): a* = Ā_a z*. In general dense: not distributed (NOTES.md §4)."""
+    """A_a = A_v Bᵀ A_v (n, E): a* = Ā_a z*. In general dense: not distributed (docs/paper.md, slip 4)."""
     return A_v @ graph.B.T @ A_v
 
 

@@ -150,7 +150,7 @@ def acceleration_matrix(B: Array, A_v: Array) -> Array:
 
 
 def distributed_acceleration_matrix(B: Array, A_a: Array, z_star: Array) -> tuple[Array, bool]:
-    """An A_s supported on each agent's own edges replacing A_a (NOTES.md §4), in closed form.
+    """An A_s supported on each agent's own edges replacing A_a (docs/paper.md, slip 4), in closed form.
 
     Exact means A_s Bᵀ = A_a Bᵀ =: M. Row i of A_s Bᵀ is Σ_{k = (i, j)} c_k (b_ik e_i + b_jk e_j)ᵀ,
     so M[i, l] must vanish for every agent l not adjacent to i, and then c_k = M[i, j] / b_jk (the

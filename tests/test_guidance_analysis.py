@@ -204,7 +204,7 @@ def test_assumption1_matrix_is_the_papers(name: str) -> None:
 
 
 def test_assumption1_paper_hexagon() -> None:
-    """NOTES.md §2: the printed hexagon has an eigenvalue at 0 (kernel on edges 3-5, 2-5, 4-5); the
+    """docs/paper.md, slip 2: the printed hexagon has an eigenvalue at 0 (kernel on edges 3-5, 2-5, 4-5); the
     reversed one (every edge's other end estimates) is Hurwitz with -0.5."""
     s = shapes.paper_hexagon(50)
     printed = check_assumption1(s.points, s.graph)

@@ -652,7 +652,7 @@ def _theorem_est2_hexagon(seed: int) -> None:
 
 
 def test_theorem_est2_reversed_hexagon() -> None:
-    """Theorem est2 on the hexagon with every edge reversed (NOTES.md §2), kappa = 1, 150 s."""
+    """Theorem est2 on the hexagon with every edge reversed (docs/paper.md, slip 2), kappa = 1, 150 s."""
     hexagon = shapes.paper_hexagon(50)
     assert check_assumption1(hexagon.points, hexagon.graph.reversed()).hurwitz
     _theorem_est2_hexagon(0)
@@ -667,7 +667,7 @@ def test_theorem_est2_reversed_hexagon_more_seeds(seed: int) -> None:
 @pytest.mark.slow
 def test_theorem_est2_printed_hexagon_stalls() -> None:
     """The printed hexagon fails Assumption 1: the estimator stops with errors on edges 5, 6, 7
-    (3-5, 2-5, 4-5, agent 5 heading three edges in 2D) while e + mu - mu_hat -> 0 (NOTES.md §2)."""
+    (3-5, 2-5, 4-5, agent 5 heading three edges in 2D) while e + mu - mu_hat -> 0 (docs/paper.md, slip 2)."""
     hexagon = shapes.paper_hexagon(50)
     law = GainEstimatorLaw(Formation(hexagon.graph, hexagon.points, PAPER_MU_HEX), kappa=1.0)
     rng = np.random.default_rng(0)
@@ -795,7 +795,7 @@ def test_uniform_range_bias_shrinks_the_formation() -> None:
 
 
 def test_printed_estimator_sign_diverges() -> None:
-    """NOTES.md §1: with d mu_hat_k/dt = +z_kᵀ v_tail (eq. Vest as printed) the paper's tetrahedron
+    """docs/paper.md, slip 1: with d mu_hat_k/dt = +z_kᵀ v_tail (eq. Vest as printed) the paper's tetrahedron
     blows up within a second; with the minus sign of eq. (uhat) V decreases."""
     from scipy.integrate import solve_ivp
 

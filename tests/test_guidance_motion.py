@@ -1,5 +1,5 @@
 """Motion parameters (Section V): design, the spaces U and W, A_v / A_a / A_s, and the paper's
-moving tetrahedron (with the corrected rotation parameters of NOTES.md §3)."""
+moving tetrahedron (with the corrected rotation parameters of docs/paper.md, slip 3)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ S_V, S_W = 0.15, 0.25
 MU_V = S_V * np.array([1.0, 1, 1, -3, -3, -3])
 MU_TILDE_V = -S_V * np.ones(6)
 MU_W_PRINTED = S_W * np.array([1.0, 1, 1, 0, 0, 0])  # eq. (mumot), for both mu_w and mu_tilde_w
-MU_W = S_W * np.array([1.0, -1, -1, 0, 0, 0])  # in W for the printed B (NOTES.md §3)
+MU_W = S_W * np.array([1.0, -1, -1, 0, 0, 0])  # in W for the printed B (docs/paper.md, slip 3)
 MU_CORRECTED = np.array([0.40, -0.10, -0.10, -0.45, -0.45, -0.45])
 MU_TILDE_CORRECTED = np.array([0.10, -0.40, -0.40, -0.15, -0.15, -0.15])
 VELOCITY = np.array([0.0, 0.0, 0.45 * H])
@@ -116,7 +116,7 @@ def test_translation_and_rotation_spaces_of_the_tetrahedron() -> None:
 
 def test_T_uses_the_absolute_value_of_S2() -> None:
     """(A_v z*) stacked = T [mu; mu_tilde] with T = [S̄1 D_z*, |S̄2| D_z*]; with the literal S2 of
-    eq. (T) the paper's translation parameters would not translate (NOTES.md §3)."""
+    eq. (T) the paper's translation parameters would not translate (docs/paper.md, slip 3)."""
     tet = shapes.tetrahedron(SIDE)
     B = tet.graph.B
     z = ref.z_of(B, tet.points)
@@ -329,7 +329,7 @@ def _check_corrected_motion(p: Array, v: Array) -> None:
 @pytest.mark.parametrize("term", ["distributed", pytest.param("full", marks=pytest.mark.slow)])
 def test_moving_tetrahedron_printed_parameters_distort(term: str) -> None:
     """eq. (mumot) as printed: the rotation parameters are outside W; the shape is distorted
-    (e up to 0.17) and the speeds are 7.73, 13.09, 10.70, 8.26 (NOTES.md §3): still a rigid motion."""
+    (e up to 0.17) and the speeds are 7.73, 13.09, 10.70, 8.26 (docs/paper.md, slip 3): still a rigid motion."""
     params = MotionParameters(MU_V + MU_W_PRINTED, MU_TILDE_V + MU_W_PRINTED)
     p, v = _simulate_tetrahedron(params, term, seed=0)
     g = shapes.tetrahedron(SIDE).graph

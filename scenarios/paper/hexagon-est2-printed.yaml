@@ -1,7 +1,7 @@
 name: hexagon-est2-printed
 description: >-
   Theorem est2 on the hexagon with the incidence matrix as printed: Assumption 1 fails (F has an
-  eigenvalue at 0, NOTES.md §2) and the estimator stops with residual errors of several units² on
+  eigenvalue at 0, docs/paper.md, slip 2) and the estimator stops with residual errors of several units² on
   edges 3-5, 2-5 and 4-5: neither the shape nor the estimates converge to the right values.
 dimension: 2
 formation:

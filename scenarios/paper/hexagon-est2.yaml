@@ -1,7 +1,7 @@
 name: hexagon-est2
 description: >-
   Theorem est2 (kappa = 1) on the paper's hexagon of side 50 with the mismatches of eq. (muhex),
-  every edge reversed (-B: the other end estimates) so that Assumption 1 holds (NOTES.md §2):
+  every edge reversed (-B: the other end estimates) so that Assumption 1 holds (docs/paper.md, slip 2):
   e -> 0 and mu_hat -> mu. Start close to the hexagon (sigma 2): the region of attraction is small.
 dimension: 2
 formation:

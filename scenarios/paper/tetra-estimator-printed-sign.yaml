@@ -1,7 +1,7 @@
 name: tetra-estimator-printed-sign
 description: >-
   Theorem est with the estimator sign of the proof's eq. (Vest), d(mu_hat_k)/dt = +z_kᵀ v_tail,
-  instead of eq. (uhat)'s minus sign (NOTES.md §1). The run blows up within seconds: the testbed
+  instead of eq. (uhat)'s minus sign (docs/paper.md, slip 1). The run blows up within seconds: the testbed
   stops it as diverged and says when and where.
 dimension: 3
 formation:

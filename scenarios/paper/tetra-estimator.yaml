@@ -2,7 +2,7 @@ name: tetra-estimator
 description: >-
   Theorem est on the paper's first experiment: a tetrahedron of side 70 with the mismatches of eq.
   (muex), estimators of eq. (uhat) at the tails. mu_hat converges to mu, the shape to the
-  tetrahedron and the speeds to zero (NOTES.md §1: 1% error after about 15-19 s).
+  tetrahedron and the speeds to zero (docs/paper.md, slip 1: 1% error after about 15-19 s).
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 70}}

@@ -2,7 +2,7 @@ name: tetra-motion-designed
 description: >-
   Theorem rec with the motion designed, not given: least-norm (mu, mu_tilde) for a centroid
   velocity 0.45 h = 9.186 along the axis and a spin of 0.433 rad/s about it (body frame). The design
-  reproduces the corrected parameters of NOTES.md §3.
+  reproduces the corrected parameters of docs/paper.md, slip 3.
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 25}}

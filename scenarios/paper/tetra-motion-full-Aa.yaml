@@ -1,7 +1,7 @@
 name: tetra-motion-full-Aa
 description: >-
   Theorem rec with A_a = A_v Bᵀ A_v exactly as printed (acceleration_term full, not distributed:
-  NOTES.md §4). For the tetrahedron the distributed equivalent is exact, so the motion is the same:
+  docs/paper.md, slip 4). For the tetrahedron the distributed equivalent is exact, so the motion is the same:
   speeds 11.110 and 9.186, distances 25.
 dimension: 3
 formation:

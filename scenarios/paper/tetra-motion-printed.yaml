@@ -1,7 +1,7 @@
 name: tetra-motion-printed
 description: >-
   Theorem rec with the rotation parameters as printed in eq. (mumot), s_w [1 1 1 0 0 0] for mu and
-  mu_tilde: they lie outside the space W for this incidence matrix (NOTES.md §3), so the
+  mu_tilde: they lie outside the space W for this incidence matrix (docs/paper.md, slip 3), so the
   tetrahedron is distorted and the speeds are not the designed ones (about 7.73, 13.09, 10.70, 8.26).
 dimension: 3
 formation:

@@ -1,6 +1,6 @@
 name: tetra-motion
 description: >-
-  Theorem rec (corrected parameters, NOTES.md §3): a tetrahedron of side 25 climbs along its axis
+  Theorem rec (corrected parameters, docs/paper.md, slip 3): a tetrahedron of side 25 climbs along its axis
   while its base spins; steady speeds 11.110 (agents 1-3) and 9.186 (agent 4), the shape exact.
 dimension: 3
 formation:

@@ -1,7 +1,7 @@
 name: hexagon-vessels-est2
 description: >-
   Theorem est2 on six surface vessels in the paper's hexagon (side 5 m) with every edge reversed
-  so that Assumption 1 holds (NOTES.md §2). The estimators remove the mismatches: the hexagon
+  so that Assumption 1 holds (docs/paper.md, slip 2). The estimators remove the mismatches: the hexagon
   forms and holds; the vessels stop.
 dimension: 2
 formation:

@@ -26,17 +26,20 @@ def cmd_view(args: argparse.Namespace) -> int:
         png = Path(args.screenshot)
         print(f"rendering {rrd} headless to {png} ...", file=sys.stderr)
         try:
-            take_screenshot(rrd, png, args.window_size)
+            shot = take_screenshot(rrd, png, args.window_size)
         except (RuntimeError, subprocess.TimeoutExpired, OSError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_RUN_FAILED
+        print(f"the whole recording loaded in {shot.load_s:.1f} s; time cursor at its last sample, "
+              f"t = {shot.cursor_s:.3f} s", file=sys.stderr)
         print(png)
         return EXIT_OK
     if not has_display():
         print("No display (neither DISPLAY nor WAYLAND_DISPLAY is set), so the viewer cannot open a window.")
-        print("Render the recording to a PNG instead:")
+        print("Render the recording to a PNG instead (it waits until the whole file is loaded):")
+        print(f"  testbed view {shlex.quote(args.path)} --screenshot shot.png")
+        print("or, without waiting for a large file to load (the picture may show part of the run):")
         print(f"  {screenshot_command(rrd, 'shot.png', args.window_size)}")
-        print(f"or: testbed view {shlex.quote(args.path)} --screenshot shot.png")
         print("(the headless viewer needs Vulkan: apt-get install libvulkan1 mesa-vulkan-drivers)")
         return EXIT_OK
     cmd = [*rerun_command(), str(rrd)]

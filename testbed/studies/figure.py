@@ -110,13 +110,24 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def is_seed(key: str) -> bool:
+    """A seed parameter (``initial.seed``, ``formation.shape.random.seed``, ...): repeats, not a condition."""
+    return key == "seed" or key.endswith(".seed") or key.endswith("_seed")
+
+
 def figure_axes(sweep: Sweep) -> tuple[str, str | None]:
+    """The figure's x (and y for a heat map) among the varied parameters that are not seeds.
+
+    Seeds are repetitions: they are aggregated (rates, medians over them), never an axis, unless
+    the sweep file asks for one explicitly.
+    """
     fig = sweep.spec.figure
-    x = fig.x or sweep.params[0]
+    meaningful = [k for k in sweep.params if not is_seed(k)] or list(sweep.params)
+    x = fig.x or meaningful[0]
     if "y" in fig.model_fields_set:
         return x, fig.y
-    others = [k for k in sweep.params if k != x]
-    return x, (others[0] if len(sweep.params) == 2 else None)
+    others = [k for k in meaningful if k != x]
+    return x, (others[0] if len(others) == 1 else None)
 
 
 def make_figure(sweep: Sweep, table: Sequence[Mapping[str, Any]], path: Path) -> tuple[Path | None, str | None]:

@@ -102,3 +102,27 @@ def read_recording(path: str | Path) -> RecordingData:
             parts.sort(key=lambda part: float(part[0][0]) if part[0].size else 0.0)
             comps[nm] = parts
     return RecordingData(temporal, static, store.recording_id, getattr(store, "application_id", None))
+
+
+def time_range(path: str | Path) -> tuple[int, int] | None:
+    """(first, last) time in ns on the ``time`` timeline of the first recording, or None if it has none.
+
+    One pass over the chunks' time columns (no component is decoded): what a viewer must have
+    received before it can show the whole run.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reader = rr.chunk.RrdReader(str(path))
+    stores = reader.recordings()
+    if not stores:
+        return None
+    lo: int | None = None
+    hi: int | None = None
+    for chunk in reader.stream(store=stores[0]).to_chunks():
+        if chunk.is_static or TIMELINE not in chunk.timeline_names:
+            continue
+        t = chunk.to_record_batch().column(TIMELINE).cast(pa.int64()).to_numpy()
+        if t.size:
+            lo = int(t.min()) if lo is None else min(lo, int(t.min()))
+            hi = int(t.max()) if hi is None else max(hi, int(t.max()))
+    return None if lo is None or hi is None else (lo, hi)
