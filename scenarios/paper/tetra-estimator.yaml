@@ -2,7 +2,8 @@ name: tetra-estimator
 description: >-
   Theorem est on the paper's first experiment: a tetrahedron of side 70 with the mismatches of eq.
   (muex), estimators of eq. (uhat) at the tails. mu_hat converges to mu, the shape to the
-  tetrahedron and the speeds to zero (docs/paper.md, slip 1: 1% error after about 15-19 s).
+  tetrahedron and the speeds to zero (docs/paper.md, slip 1: max |e_k| below 1 % of its start
+  from 7.8 s; 7.8-9.6 s over seeds 0-5).
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 70}}
