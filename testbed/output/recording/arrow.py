@@ -97,6 +97,8 @@ QUATERNION = rr.Transform3D.descriptor_quaternion()
 BOX_CENTERS = rr.Boxes3D.descriptor_centers()
 BOX_QUATERNIONS = rr.Boxes3D.descriptor_quaternions()
 SCALARS = rr.Scalars.descriptor_scalars()
+ARROW_ORIGINS = rr.Arrows3D.descriptor_origins()
+ARROW_VECTORS = rr.Arrows3D.descriptor_vectors()
 
 
 def pad3(a: FloatArray) -> np.ndarray:

@@ -120,6 +120,17 @@ def camera(layout: Layout) -> rrb.EyeControls3D | None:
                              eye_up=[0.0, 0.0, 1.0], tracking_entity="world/agents")
 
 
+def formation_view(layout: Layout) -> rrb.Spatial3DView:
+    """The formation in its own frame (centroid, best-fit rotation onto the desired shape): the shape
+    and its distortion, fixed on screen however far the formation travels; the desired shape is the
+    wide grey ghost."""
+    r = max(float(layout.scale), 1e-9)
+    position = [0.0, -0.05 * r, 2.2 * r] if layout.planar else [1.6 * r, -2.1 * r, 1.2 * r]
+    eye = rrb.EyeControls3D(position=position, look_target=[0.0, 0.0, 0.0], eye_up=[0.0, 0.0, 1.0])
+    return rrb.Spatial3DView(origin="formation", name="formation frame (centroid, best-fit rotation)",
+                             eye_controls=eye, background=rrb.Background(kind="SolidColor", color=[250, 250, 250]))
+
+
 def default_blueprint(layout: Layout, ranges: Mapping[str, tuple[float, float]] | None = None) -> rrb.Blueprint:
     """The world view beside two columns of time series, with the text documents in tabs behind it.
 
@@ -136,7 +147,8 @@ def default_blueprint(layout: Layout, ranges: Mapping[str, tuple[float, float]] 
         background=rrb.Background(kind="GradientBright"),
     )
     white = rrb.archetypes.PlotBackground(color=[255, 255, 255], show_grid=True)
-    legend = rrb.PlotLegend(visible=False)  # colours match the world view; hover a line for its name
+    # legends name the lines (with their units); above 50 agents the few summary lines need them too
+    legend = rrb.PlotLegend(corner="RightTop", visible=True)
 
     # the whole run on every plot's time axis (by default the viewer centres a window on the cursor)
     t0, t1 = layout.t_range
@@ -148,27 +160,31 @@ def default_blueprint(layout: Layout, ranges: Mapping[str, tuple[float, float]] 
         return rrb.TimeSeriesView(origin="/", contents=contents, name=name, background=white, plot_legend=legend,
                                   axis_x=axis_x, axis_y=axis_y)
 
-    plots = [series("speeds" + (" (thin: predicted)" if layout.motion else ""), ["speed/**", "motion/**"], "speed"),
-             series("squared errors e_k", "errors/squared/**", "squared")]
+    # short titles (a panel is about 300 points wide), each with its unit
+    plots = [series("speed [m/s]" + (", band: predicted" if layout.motion else ""), ["speed/**", "motion/**"],
+                    "speed"),
+             series("e_k = |z_k|² - d_k² [m²]", "errors/squared/**", "squared")]
     if layout.estimator:
-        plots.append(series("mu_hat (thin: mu)", "estimator/**", "estimator"))
-    plots.append(series("distance errors ||z_k|| - d_k", "errors/distance/**", "distance"))
+        plots.append(series("mu_hat [m²], band: mu", "estimator/**", "estimator"))
+    plots.append(series("|z_k| - d_k [m]", "errors/distance/**", "distance"))
     if layout.energy:
         plots.append(series("Lyapunov function V", "energy/**", "energy"))
     if layout.second_order or layout.vehicles:
         if layout.per_agent:
-            what = "desired (thin) and tracked" if layout.vehicles else "desired"
-            plots.append(series(f"acceleration of agent 1: {what}", "accel/1/**", "accel"))
+            what = ", thin: desired" if layout.vehicles else " desired"
+            plots.append(series(f"a_1 [m/s²]{what}", "accel/1/**", "accel"))
         else:
-            plots.append(series("acceleration", "accel/**", "accel"))
+            plots.append(series("acceleration [m/s²]", "accel/**", "accel"))
     if layout.vehicles:
-        plots.append(series("gap to the ideal twin", "tracking/**", "gap"))
+        plots.append(series("gap to ideal twin [m]", "tracking/**", "gap"))
     half = (len(plots) + 1) // 2
     grid = rrb.Horizontal(rrb.Vertical(*plots[:half]), rrb.Vertical(*plots[half:]), name="time series")
     docs = [rrb.TextDocumentView(origin=name, name=name) for name in ("summary", "analysis", "scenario")]
-    left = rrb.Tabs(world, *docs, active_tab=0, name="world")
+    left_top = rrb.Tabs(world, *docs, active_tab=0, name="world")
+    body = formation_view(layout)
+    left = rrb.Vertical(left_top, body, row_shares=[2.0, 1.0], name="left")
     root = rrb.Horizontal(left, grid, column_shares=[1.1, 1.0])
     fixed_ids(root)
-    for v in [world, *docs, *plots]:
+    for v in [world, body, *docs, *plots]:
         v.id = view_id(f"view/{v.name}")
     return rrb.Blueprint(root, rrb.TimePanel(play_state="following", state="collapsed"), collapse_panels=True)

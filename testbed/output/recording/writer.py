@@ -54,6 +54,8 @@ from testbed.config.load import resolved_dict
 from testbed.config.timing import sample_count
 from testbed.loop import Block
 from testbed.output.recording.arrow import (
+    ARROW_ORIGINS,
+    ARROW_VECTORS,
     BOX_CENTERS,
     BOX_QUATERNIONS,
     POSITIONS,
@@ -73,6 +75,7 @@ from testbed.output.recording.colors import (
     error_index,
 )
 from testbed.output.recording.documents import analysis_markdown, summary_markdown
+from testbed.output.recording.frames import best_fit_shape, has_wind, in_formation_frame, label_offset, wind_at
 from testbed.output.recording.layout import (
     PER_AGENT_LIMIT,
     RANGE_FROM,
@@ -84,30 +87,6 @@ from testbed.output.recording.layout import (
     recording_id,
 )
 from testbed.output.recording.styles import Look, log_extra_style, log_static
-
-
-def best_fit_shape(shape: FloatArray, p: FloatArray) -> FloatArray:
-    """The desired shape (n, m) moved onto positions p (K, n, m) by a proper rigid motion.
-
-    Kabsch/Procrustes per sample, vectorised over samples: the rotation (no reflection) and
-    translation that minimise the squared distances. Non-finite samples give NaN.
-    """
-    K, n, m = p.shape
-    out = np.full((K, n, m), np.nan)
-    ok = np.isfinite(p).all(axis=(1, 2))
-    if not ok.any():
-        return out
-    q = p[ok]
-    s0 = shape - shape.mean(axis=0)
-    qc = q.mean(axis=1, keepdims=True)
-    H = np.matmul(s0.T, q - qc)  # (K, m, m) covariance of the shape (rows) and the positions
-    U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(np.matmul(U, Vt)))
-    d[d == 0] = 1.0
-    Vt[:, -1, :] *= d[:, None]
-    R = np.matmul(U, Vt)  # maps shape coordinates (rows) to the positions' frame
-    out[ok] = np.matmul(s0, R) + qc
-    return out
 
 
 class Recorder:
@@ -138,6 +117,12 @@ class Recorder:
         self.speed_targets = None if speeds is None else np.asarray(speeds, dtype=np.float64)
         self.vehicles = bool(scn.groups)
         self.trails = scn.record.trails
+        self.label_offset = label_offset(self.m, float(self.d.max(initial=1.0)))
+        self.wind = scn.wind if self.vehicles and has_wind(scn.wind) else None
+        # the strongest wind of the run drawn 60 % of the largest desired distance long
+        peak = 0.0 if self.wind is None else float(np.linalg.norm(self.wind.velocity)) + sum(
+            float(np.linalg.norm(g.velocity)) for g in self.wind.gusts)
+        self.wind_scale = 0.6 * float(self.d.max(initial=1.0)) / max(peak, 1e-9)
         expected = sample_count(scn)
         self.trail_stride = max(1, math.ceil(self.n * expected / TRAIL_BUDGET))
         self.world_stride = max(1, math.ceil(max(self.E, 1) * expected / SEGMENT_BUDGET))
@@ -172,9 +157,15 @@ class Recorder:
         self.blueprint = blueprint
         self.rec.save(self.path, default_blueprint=default_blueprint(layout) if blueprint else None)
         self.rec.send_recording_name(f"{scn.name} (seed {scn.initial.seed})")
+        media = [""] * self.n  # "air" or "sea" per agent: how its body is drawn
+        for group in (built.fleet.groups if built.fleet is not None else ()):
+            for a in np.asarray(group.agents).tolist():
+                media[a] = str(group.world_kind.medium)
         self.look = Look(self.n, self.m, self.E, self.colors, self.edge_names, self.per_agent, self.trails,
                          self.estimator, self.second_order, self.speed_targets, float(self.d.max(initial=1.0)),
-                         np.asarray(built.p0, dtype=np.float64))
+                         np.asarray(built.p0, dtype=np.float64), shape=self.shape, media=tuple(media),
+                         wind=self.wind is not None, label_offset=self.label_offset,
+                         edge_tails=tuple(self.tails.tolist()), edge_heads=tuple(self.heads.tolist()))
         log_static(self.rec, self.look, yaml.safe_dump(resolved_dict(scn), sort_keys=False), analysis_markdown(built))
         self.rec.flush()
 
@@ -225,11 +216,14 @@ class Recorder:
             d_err = np.sqrt(np.maximum(e + self.d * self.d, 0.0)) - self.d  # ||z_k|| - d_k from e_k
             wsel = index % self.world_stride == 0
             if wsel.any() and E:
-                cols = ERROR_RGBA[error_index(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1)]
                 out.add(wsel, "world/edges", STRIPS, strips(self._segments(P[wsel])), E)
-                out.add(wsel, "world/edges", STRIP_COLORS, pa.array(cols, type=pa.uint32()), E)
+                if not self.per_agent:  # per-edge colours are static (those of the plots) up to 50 agents
+                    cols = ERROR_RGBA[error_index(d_err[wsel] / np.maximum(self.d, 1e-300)).reshape(-1)]
+                    out.add(wsel, "world/edges", STRIP_COLORS, pa.array(cols, type=pa.uint32()), E)
                 ghost = pad3(best_fit_shape(self.shape, p[wsel]))
                 out.add(wsel, "world/desired", STRIPS, strips(self._segments(ghost)), E)
+            if wsel.any():
+                self._add_frames(out, wsel, t, p, P)
 
             v = np.asarray(block.v, dtype=np.float64)
             speed = np.sqrt(np.einsum("kij,kij->ki", v, v))
@@ -278,6 +272,21 @@ class Recorder:
         out.send(self.rec)
         if self.samples == K:  # the first block: the constant references start here
             self._send_references(self.t_first)
+
+    def _add_frames(self, out: Batches, wsel: np.ndarray, t: FloatArray, p: FloatArray, P: np.ndarray) -> None:
+        """Labels beside the agents, the formation in its own frame, the wind arrow (world samples only)."""
+        if self.per_agent:
+            out.add(wsel, "world/labels", POSITIONS, vec(P[wsel] + self.label_offset), self.n)
+        B = pad3(in_formation_frame(self.shape, p[wsel]))
+        out.add(wsel, "formation/agents", POSITIONS, vec(B), self.n)
+        if self.E:
+            out.add(wsel, "formation/edges", STRIPS, strips(self._segments(B)), self.E)
+        if self.wind is not None:
+            K = int(wsel.sum())
+            base = P[wsel].mean(axis=1) + self.label_offset * 1.5  # above the formation's centroid
+            arrows = (wind_at(self.wind, t[wsel]) * self.wind_scale).astype(np.float32)
+            out.add(wsel, "world/wind", ARROW_ORIGINS, vec(base.reshape(K, 3)), 1)
+            out.add(wsel, "world/wind", ARROW_VECTORS, vec(arrows), 1)
 
     def _segments(self, P: np.ndarray) -> np.ndarray:
         """(K, n, 3) positions -> (K E, 2, 3) float32 segments tail-head, edge by edge."""
