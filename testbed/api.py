@@ -22,6 +22,7 @@ from testbed.config.catalog import find_scenario
 from testbed.config.load import Overrides, apply_overrides, load_scenario, resolved_dict, validate
 from testbed.config.schema import Scenario
 from testbed.config.timing import record_every, total_steps
+from testbed.errors import InputError
 from testbed.files import write_atomic
 from testbed.loop import LoopResult, Observer, run_loop
 from testbed.output.recording.writer import Recorder
@@ -91,6 +92,7 @@ def run(
     progress: Callable[[float, int], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
     observers: ObserverFactory | None = None,
+    live: str | None = None,
 ) -> RunResult:
     """Run a scenario (see :func:`load` for ``scenario`` and ``overrides``).
 
@@ -99,12 +101,16 @@ def run(
     needs ``force``. Without ``out`` nothing is written. keep_samples: keep the recorded samples
     in memory (``result.samples``). progress(t, step) is called at each sample; should_stop() is
     polled at each sample (the run then ends as "interrupted", with its summary and recording).
+    live: a Rerun viewer's gRPC URL that the recording also streams to while the run goes.
     """
     scn, file = _load(scenario, overrides)
     built = build(scn, file)
     record = out is not None if record is None else record
     if record and out is None:
         raise ValueError("record=True needs out (the directory that holds recording.rrd)")
+    if live is not None and not record:
+        raise InputError("a live view streams the recording: it needs one (drop --no-record, or give out)",
+                         field="live")
     out_dir = None if out is None else output_dir(scn.name, out, force)
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -114,7 +120,7 @@ def run(
     plant = plant_of(built)
     collector = SampleCollector(built.formation.d_head, built.formation.graph.edge_names(),
                                 built.law.order == 2) if keep_samples else None
-    recorder = Recorder(built, out_dir / "recording.rrd") if record and out_dir is not None else None
+    recorder = Recorder(built, out_dir / "recording.rrd", live=live) if record and out_dir is not None else None
     extra: list[Observer] = [o for o in (recorder, collector) if o is not None]
     if observers is not None:
         extra.extend(observers(built, plant, out_dir))

@@ -54,7 +54,8 @@ def test_wind_is_the_steady_wind_plus_the_active_gusts() -> None:
 @pytest.fixture(scope="module")
 def gust(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("gust") / "run"
-    return run_scenario("vehicles/gust-indi", overrides=["sim.duration=10", "record.every=25"], out=str(out), force=True).out_dir
+    return run_scenario("vehicles/gust-indi", overrides=["sim.duration=10", "record.every=25"], out=str(out),
+                        force=True).out_dir
 
 
 def test_recording_of_a_gust_has_edges_in_plot_colours_a_wind_arrow_and_the_formation_frame(gust: Path) -> None:

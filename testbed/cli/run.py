@@ -20,6 +20,7 @@ from testbed.errors import (
     EXIT_RUN_FAILED,
     EXIT_TERMINATED,
 )
+from testbed.output.live import live_target
 from testbed.output.rundir import output_dir
 from testbed.signals import StopOnSignal
 
@@ -79,11 +80,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     path = find_scenario(args.scenario)
     scn, _ = load_scenario(path, args.set or [])
     out = output_dir(scn.name, args.out, args.force)
+    live = live_target(args.live, args.connect)
+    if live.message:
+        err_console.print(live.message)
     progress, stop_progress = progress_bar(scn.sim.duration, args.quiet or args.check)
     with StopOnSignal() as stop:
         try:
             outcome = run(path, overrides=args.set or [], out=out, force=True, record=not args.no_record,
-                          keep_samples=False, progress=progress, should_stop=stop)
+                          keep_samples=False, progress=progress, should_stop=stop, live=live.url)
         finally:
             stop_progress()
         summary = outcome.summary
@@ -118,6 +122,10 @@ def register(sub: Any) -> None:
     p.add_argument("--force", action="store_true", help="overwrite an existing --out directory")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a field (dotted path, YAML value)")
     p.add_argument("--no-record", action="store_true", help="do not write recording.rrd")
+    p.add_argument("--live", action="store_true",
+                   help="stream to a new Rerun viewer window while the run goes (headless without a display)")
+    p.add_argument("--connect", metavar="ADDR",
+                   help="stream live to a viewer already listening: a port, host:port or rerun+http://host:port/proxy")
     p.add_argument("--quiet", action="store_true", help="no progress bar, print only the output directory")
     p.add_argument("--check", action="store_true", help="CI mode: one line per expectation, exit code as usual")
     p.set_defaults(func=cmd_run)

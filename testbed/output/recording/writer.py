@@ -96,7 +96,8 @@ class Recorder:
     loop over samples, a loop over entities only to name the columns) and one record batch sent.
     """
 
-    def __init__(self, built: Built, path: str | Path, *, blueprint: bool = True):
+    def __init__(self, built: Built, path: str | Path, *, blueprint: bool = True, live: str | None = None):
+        """``live``: also stream to the Rerun viewer at this gRPC URL (``testbed run --live``)."""
         self.built = built
         self.path = Path(path)
         scn = built.scenario
@@ -155,7 +156,11 @@ class Recorder:
         )
         self.layout = layout
         self.blueprint = blueprint
-        self.rec.save(self.path, default_blueprint=default_blueprint(layout) if blueprint else None)
+        bp = default_blueprint(layout) if blueprint else None
+        if live is None:
+            self.rec.save(self.path, default_blueprint=bp)
+        else:  # the same stream, and the same layout, to the file and to a viewer
+            self.rec.set_sinks(rr.FileSink(self.path), rr.GrpcSink(live), default_blueprint=bp)
         self.rec.send_recording_name(f"{scn.name} (seed {scn.initial.seed})")
         media = [""] * self.n  # "air" or "sea" per agent: how its body is drawn
         for group in (built.fleet.groups if built.fleet is not None else ()):
