@@ -13,6 +13,7 @@ summaries. Matplotlib is imported when the figures are made (it is an optional e
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -50,7 +51,7 @@ class MissingMatplotlib(RuntimeError):
     pass
 
 
-def _matplotlib() -> tuple[Any, Any]:
+def load_matplotlib() -> tuple[Any, Any]:
     try:
         import matplotlib
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -68,7 +69,49 @@ def _rgb(colors: np.ndarray) -> list[tuple[float, float, float]]:
     return [tuple(float(c) / 255.0 for c in row[:3]) for row in colors]  # type: ignore[misc]
 
 
-class _Run:
+ENVELOPE_BINS = 500  # a series with more samples is drawn as its min-max envelope per bin
+
+
+def envelope(t: np.ndarray, v: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                               np.ndarray]:
+    """(t_bin, lo, hi, mid) of a series decimated to ``bins`` bins of consecutive samples (K,) -> (bins,).
+
+    An oscillation faster than the figure's pixels then shows as a pale band between its extremes
+    with its mean through it, instead of a solid block of zigzags; a smooth curve stays a line.
+    """
+    K = t.shape[0]
+    if K <= 2 * bins:
+        return t, v, v, v
+    edges = np.linspace(0, K, bins + 1).astype(np.intp)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins of a diverged run
+        lo = np.fmin.reduceat(v, edges[:-1])
+        hi = np.fmax.reduceat(v, edges[:-1])
+        counts = np.diff(edges)
+        mid = np.add.reduceat(np.nan_to_num(v), edges[:-1]) / counts
+    tb = t[(edges[:-1] + edges[1:]) // 2]
+    return tb, lo, hi, mid
+
+
+def plot_series(ax: Any, t: np.ndarray, v: np.ndarray, **kw: Any) -> None:
+    """A time series, decimated to its envelope when it has more samples than the figure can show."""
+    tb, lo, hi, mid = envelope(np.asarray(t), np.asarray(v, dtype=np.float64))
+    if tb is t:
+        ax.plot(t, v, **kw)
+        return
+    ax.fill_between(tb, lo, hi, color=kw.get("color"), alpha=0.25, lw=0)
+    ax.plot(tb, mid, **kw)
+
+
+def few_ticks(ax: Any, n: int = 5) -> None:
+    """At most ``n`` ticks per axis (3D axes crowd their labels otherwise)."""
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, *([ax.zaxis] if hasattr(ax, "zaxis") else [])):
+        axis.set_major_locator(MaxNLocator(n))
+
+
+class FigureData:
     """What the figures need from a recording."""
 
     def __init__(self, data: RecordingData):
@@ -132,13 +175,14 @@ def _fit_tail(ax: Any, curves: Sequence[tuple[np.ndarray, np.ndarray]], extra: S
 def _time_axes(Figure: Any, title: str, ylabel: str) -> tuple[Any, Any]:
     fig = Figure(figsize=(5.0, 3.0))
     ax = fig.add_subplot()
-    ax.set_xlabel("t (s)")
+    ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
+    few_ticks(ax, 6)
     return fig, ax
 
 
-def fig_trajectories(run: _Run, Figure: Any) -> Any | None:
+def fig_trajectories(run: FigureData, Figure: Any) -> Any | None:
     if run.n == 0:
         return None
     planar = run.dimension == 2
@@ -160,39 +204,57 @@ def fig_trajectories(run: _Run, Figure: Any) -> Any | None:
     extra = {} if planar else {"depthshade": False}
     ax.scatter(*coords(start), marker="x", c=run.colors, s=30, linewidths=1.2, label="start", **extra)
     ax.scatter(*coords(end), marker="o", c=run.colors, s=16, label="end", **extra)
-    for a, b in _final_edges(run):  # the final formation, in grey
-        seg = np.stack([a, b])
-        ax.plot(*coords(seg), color="0.45", lw=0.6)
+    snapshots = edge_snapshots(run)
+    for k, segments in enumerate(snapshots):  # the formation along its path, then at the end
+        last = k == len(snapshots) - 1
+        for a, b in segments:
+            ax.plot(*coords(np.stack([a, b])), color="0.35" if last else "0.6", lw=0.7 if last else 0.5)
     if run.n <= 12:
         for i in range(run.n):
             ax.text(*(float(x) for x in end[i, : 2 if planar else 3]), f" {i + 1}", color=run.colors[i],
                     fontsize=8)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    few_ticks(ax, 4 if not planar else 6)
     if planar:
         ax.set_aspect("equal", adjustable="datalim")
     else:
-        ax.set_zlabel("z")
+        ax.set_zlabel("z [m]")
         lo, hi = p.reshape(-1, 3).min(axis=0), p.reshape(-1, 3).max(axis=0)
         ax.set_box_aspect(np.maximum(hi - lo, 1e-9 * max(float((hi - lo).max()), 1.0)))
-    ax.set_title(f"{run.name}: trajectories (x start, o end)")
+    ax.set_title(f"{run.name}: trajectories (x start, o end, grey: the shape along the path)")
     return fig
 
 
-def _final_edges(run: _Run) -> list[tuple[np.ndarray, np.ndarray]]:
+SNAPSHOTS = 6  # shapes drawn along the path (after the first 10 % of the run), the last at the end
+
+
+def edge_snapshots(run: FigureData) -> list[list[tuple[np.ndarray, np.ndarray]]]:
+    """The recorded edges at SNAPSHOTS times from 10 % of the run to its end: lists of (tail, head) (3,)."""
     parts = run.data.temporal.get("world/edges", {}).get("LineStrips3D:strips")
-    if not parts or len(parts[-1][1]) == 0:
+    if not parts:
         return []
-    strips = parts[-1][1][-1].as_py() or []
+    times = np.concatenate([t for t, _ in parts])
+    if times.size == 0:
+        return []
+    t0, t1 = float(times[0]), float(times[-1])
+    wanted = np.linspace(t0 + RANGE_FROM * (t1 - t0), t1, SNAPSHOTS) if t1 > t0 else np.array([t1])
+    rows = sorted({int(np.argmin(np.abs(times - w))) for w in wanted})
+    starts = np.cumsum([0] + [len(col) for _, col in parts])
     out = []
-    for strip in strips:
-        pts = np.asarray(strip, dtype=np.float64)
-        if pts.shape == (2, 3) and np.isfinite(pts).all():
-            out.append((pts[0], pts[1]))
+    for r in rows:
+        j = int(np.searchsorted(starts, r, side="right")) - 1
+        strips = parts[j][1][r - int(starts[j])].as_py() or []
+        segs = []
+        for strip in strips:
+            pts = np.asarray(strip, dtype=np.float64)
+            if pts.shape == (2, 3) and np.isfinite(pts).all():
+                segs.append((pts[0], pts[1]))
+        out.append(segs)
     return out
 
 
-def _agent_lines(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str, summary_label: str) -> Any:
+def _agent_lines(run: FigureData, Figure: Any, prefix: str, title: str, ylabel: str, summary_label: str) -> Any:
     """A time plot of ``prefix/<i>`` per agent (or its summaries, e.g. ``prefix/max``, for large
     fleets): (fig, ax, per_agent, summaries), or None when the recording has neither."""
     per_agent = run.agent_series(prefix)
@@ -201,14 +263,14 @@ def _agent_lines(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str, s
         return None
     fig, ax = _time_axes(Figure, f"{run.name}: {title}", ylabel)
     for i, t, v in per_agent:
-        ax.plot(t, v, color=run.colors[i - 1], label=f"agent {i}" if len(per_agent) <= 10 else None)
-    for name, t, v in summaries:
-        ax.plot(t, v, label=summary_label.format(name=name))
+        plot_series(ax, t, v, color=run.colors[i - 1], label=f"agent {i}" if len(per_agent) <= 10 else None)
+    for k, (name, t, v) in enumerate(summaries):
+        plot_series(ax, t, v, color=f"C{k}", label=summary_label.format(name=name))
     return fig, ax, per_agent, summaries
 
 
-def fig_speeds(run: _Run, Figure: Any) -> Any | None:
-    drawn = _agent_lines(run, Figure, "speed", "speeds", "||v_i||", "{name} over agents")
+def fig_speeds(run: FigureData, Figure: Any) -> Any | None:
+    drawn = _agent_lines(run, Figure, "speed", "speeds", "||v_i|| [m/s]", "{name} over agents")
     if drawn is None:
         return None
     fig, ax, per_agent, summaries = drawn
@@ -222,7 +284,7 @@ def fig_speeds(run: _Run, Figure: Any) -> Any | None:
     return fig
 
 
-def _edge_figure(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str) -> Any | None:
+def _edge_figure(run: FigureData, Figure: Any, prefix: str, title: str, ylabel: str) -> Any | None:
     """Per-edge errors (or their summaries): linear over the whole run above, |.| on a log scale below."""
     items = run.series(prefix)
     if not items:
@@ -232,49 +294,52 @@ def _edge_figure(run: _Run, Figure: Any, prefix: str, title: str, ylabel: str) -
     cols = _rgb(edge_colors(len(items)))
     for k, (name, t, v) in enumerate(items):
         label = name if len(items) <= 12 else None
-        top.plot(t, v, color=cols[k], label=label)
+        plot_series(top, t, v, color=cols[k], label=label)
         with np.errstate(divide="ignore"):
-            bottom.plot(t, np.abs(v), color=cols[k], lw=0.8)
+            plot_series(bottom, t, np.abs(v), color=cols[k], lw=0.8)
     top.set_title(f"{run.name}: {title}")
     top.set_ylabel(ylabel)
     bottom.set_yscale("log")
-    bottom.set_ylabel(f"|{ylabel.split(' = ')[0]}|")
-    bottom.set_xlabel("t (s)")
+    unit = ylabel[ylabel.rfind(" ["):] if " [" in ylabel else ""
+    bottom.set_ylabel(f"|{ylabel.split(' = ')[0].replace(unit, '')}|{unit}")
+    few_ticks(top, 6)
+    bottom.xaxis.set_major_locator(top.xaxis.get_major_locator())
+    bottom.set_xlabel("t [s]")
     if len(items) <= 12:
         top.legend(loc="best", ncols=3)
     return fig
 
 
-def fig_squared_errors(run: _Run, Figure: Any) -> Any | None:
-    return _edge_figure(run, Figure, "errors/squared", "squared errors", "e_k = ||z_k||² - d_k²")
+def fig_squared_errors(run: FigureData, Figure: Any) -> Any | None:
+    return _edge_figure(run, Figure, "errors/squared", "squared errors", "e_k = ||z_k||² - d_k² [m²]")
 
 
-def fig_distance_errors(run: _Run, Figure: Any) -> Any | None:
-    return _edge_figure(run, Figure, "errors/distance", "distance errors", "||z_k|| - d_k")
+def fig_distance_errors(run: FigureData, Figure: Any) -> Any | None:
+    return _edge_figure(run, Figure, "errors/distance", "distance errors", "||z_k|| - d_k [m]")
 
 
-def fig_estimator(run: _Run, Figure: Any) -> Any | None:
+def fig_estimator(run: FigureData, Figure: Any) -> Any | None:
     est = run.series("estimator/mu_hat")
     summary = run.series("estimator/mu_hat_error")
     if not est and not summary:
         return None
-    fig, ax = _time_axes(Figure, f"{run.name}: estimates (dashed: mu)", "mu_hat_k")
+    fig, ax = _time_axes(Figure, f"{run.name}: estimates (dashed: mu)", "mu_hat_k [m²]")
     cols = _rgb(edge_colors(max(len(est), 1)))
     ref = {name: v for name, _, v in run.series("estimator/mu")}
     for k, (name, t, v) in enumerate(est):
-        ax.plot(t, v, color=cols[k], label=name if len(est) <= 12 else None)
+        plot_series(ax, t, v, color=cols[k], label=name if len(est) <= 12 else None)
         if name in ref:
             ax.axhline(float(ref[name][-1]), color=cols[k], ls="--", lw=0.8)
     for _name, t, v in summary:
         ax.plot(t, v, label="max |mu_hat - mu|")
-        ax.set_ylabel("max_k |mu_hat_k - mu_k|")
+        ax.set_ylabel("max_k |mu_hat_k - mu_k| [m²]")
     _fit_tail(ax, [(t, v) for _, t, v in est], [float(v[-1]) for v in ref.values()])
     if 0 < len(est) <= 12 or summary:
         ax.legend(loc="best", ncols=3)
     return fig
 
 
-def fig_accelerations(run: _Run, Figure: Any) -> Any | None:
+def fig_accelerations(run: FigureData, Figure: Any) -> Any | None:
     agents = sorted({int(e.split("/")[1]) for e in run.data.temporal
                      if e.startswith("accel/") and e.endswith("/tracked") and e.split("/")[1].isdigit()})
     if not agents:
@@ -282,7 +347,7 @@ def fig_accelerations(run: _Run, Figure: Any) -> Any | None:
         if not summary:
             return None
         fig, ax = _time_axes(Figure, f"{run.name}: tracking of the desired accelerations",
-                             "max_i ||a_tracked - a_desired||")
+                             "max_i ||a_tracked - a_desired|| [m/s²]")
         for _, t, v in summary:
             ax.plot(t, v, color="k")
         return fig
@@ -297,21 +362,22 @@ def fig_accelerations(run: _Run, Figure: Any) -> Any | None:
             t, a = run.data.scalars(entity)
             a = a.reshape(t.shape[0], -1)
             for j in range(a.shape[1]):
-                ax.plot(t, a[:, j], ls=style, color=f"C{j}", lw=0.9 if kind == "tracked" else 0.8,
-                        label=f"{AXES[j]} {kind}" if i == shown[0] else None)
-        ax.set_ylabel(f"a_{i}")
+                plot_series(ax, t, a[:, j], ls=style, color=f"C{j}", lw=0.9 if kind == "tracked" else 0.8,
+                            label=f"{AXES[j]} {kind}" if i == shown[0] else None)
+        ax.set_ylabel(f"a_{i} [m/s²]")
+        few_ticks(ax, 6)
         curves = [run.data.scalars(f"accel/{i}/{kind}") for kind in ("desired", "tracked")
                   if run.data.has(f"accel/{i}/{kind}")]
         _fit_tail(ax, curves)
         ax.set_title("")
-    axes[-1].set_xlabel("t (s)")
+    axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"{run.name}: accelerations (dashed: desired, solid: tracked)")
     axes[0].legend(loc="best", ncols=3)
     return fig
 
 
-def fig_gap(run: _Run, Figure: Any) -> Any | None:
-    drawn = _agent_lines(run, Figure, "tracking/gap_to_ideal", "gap to the ideal twin", "||p_i - p_i^ideal||",
+def fig_gap(run: FigureData, Figure: Any) -> Any | None:
+    drawn = _agent_lines(run, Figure, "tracking/gap_to_ideal", "gap to the ideal twin", "||p_i - p_i^ideal|| [m]",
                          "{name}")
     if drawn is None:
         return None
@@ -320,7 +386,7 @@ def fig_gap(run: _Run, Figure: Any) -> Any | None:
     return fig
 
 
-FIGURES: dict[str, Callable[[_Run, Any], Any | None]] = {
+FIGURES: dict[str, Callable[[FigureData, Any], Any | None]] = {
     "trajectories": fig_trajectories,
     "speeds": fig_speeds,
     "squared_errors": fig_squared_errors,
@@ -334,13 +400,13 @@ FIGURES: dict[str, Callable[[_Run, Any], Any | None]] = {
 def make_plots(path: str | Path, out: str | Path | None = None, *, fmt: str = "png", dpi: int = 200) -> list[Path]:
     """Write the figures of a run (directory or .rrd) and return their paths."""
     rrd = resolve_recording(str(path))
-    Figure, Canvas = _matplotlib()
+    Figure, Canvas = load_matplotlib()
     from matplotlib import rc_context
 
     out_dir = Path(out) if out is not None else rrd.parent / "plots"
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
-        run = _Run(read_recording(rrd))
+        run = FigureData(read_recording(rrd))
     except (ValueError, OSError) as exc:
         raise InputError(f"cannot read the recording: {exc}", file=str(rrd)) from None
     written = []
