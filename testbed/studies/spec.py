@@ -88,8 +88,9 @@ VaryValue = Annotated[list[Any], Field(min_length=1)] | Draw
 class FigureSpec(StrictModel):
     """What ``success.png`` shows (default: success rate against the first varied parameter)."""
 
-    x: str | None = Field(None, description="a vary key (default the first)")
-    y: str | None = Field(None, description="a second vary key: a heat map (default the second when vary has two)")
+    x: str | None = Field(None, description="a vary key (default the first that is not a seed)")
+    y: str | None = Field(None, description="a second vary key: a heat map (default the other one when two keys "
+                                             "besides seeds vary); seeds are aggregated, never an axis")
     metric: str | list[str] = Field("success", description="'success' (the rate) or metric paths, one panel each")
     statistic: Literal["median", "mean", "max", "min"] = Field("median", description="of a metric over the other "
                                                                                      "parameters")

@@ -125,7 +125,7 @@ def formation_view(layout: Layout) -> rrb.Spatial3DView:
     and its distortion, fixed on screen however far the formation travels; the desired shape is the
     wide grey ghost."""
     r = max(float(layout.scale), 1e-9)
-    position = [0.0, -0.05 * r, 2.2 * r] if layout.planar else [1.6 * r, -2.1 * r, 1.2 * r]
+    position = [0.0, -0.05 * r, 1.9 * r] if layout.planar else [1.05 * r, -1.4 * r, 0.8 * r]
     eye = rrb.EyeControls3D(position=position, look_target=[0.0, 0.0, 0.0], eye_up=[0.0, 0.0, 1.0])
     return rrb.Spatial3DView(origin="formation", name="formation frame (centroid, best-fit rotation)",
                              eye_controls=eye, background=rrb.Background(kind="SolidColor", color=[250, 250, 250]))

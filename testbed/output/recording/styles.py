@@ -57,7 +57,8 @@ def log_static(rec: rr.RecordingStream, look: Look, scenario_yaml: str, analysis
                                                     show_labels=False), static=True)
     ecol = edge_colors(look.E)
     if look.per_agent:
-        rec.log("world/labels", rr.Points3D.from_fields(colors=look.colors, labels=labels, radii=ui(0.5),
+        # white numbers (the label boxes are dark grey; the agent's colour is the point's)
+        rec.log("world/labels", rr.Points3D.from_fields(colors=[(255, 255, 255)], labels=labels, radii=ui(0.5),
                                                         show_labels=True), static=True)
     if look.trails:
         rec.log("world/trails", rr.LineStrips3D.from_fields(colors=look.colors, radii=ui(0.75)), static=True)
