@@ -98,7 +98,7 @@ def log_static(rec: rr.RecordingStream, look: Look, scenario_yaml: str, analysis
                                        widths=BAND_WIDTH), static=True)
             if look.second_order:
                 rec.log(f"accel/{i + 1}/desired", rr.SeriesLines(
-                    colors=list(AXIS_COLORS[:m]), names=[f"{a} desired [m/s²]" for a in AXES[:m]],
+                    colors=list(AXIS_COLORS[:m]), names=[f"a_{i + 1} {a} desired [m/s²]" for a in AXES[:m]],
                     widths=[1.0] * m), static=True)
     else:
         summaries = {
@@ -123,7 +123,7 @@ def log_extra_style(rec: rr.RecordingStream, look: Look, key: str) -> None:
     if key == "accel_tracked" and look.per_agent:
         for i in range(n):
             rec.log(f"accel/{i + 1}/tracked", rr.SeriesLines(
-                colors=list(AXIS_COLORS[:m]), names=[f"{a} tracked [m/s²]" for a in AXES[:m]],
+                colors=list(AXIS_COLORS[:m]), names=[f"a_{i + 1} {a} tracked [m/s²]" for a in AXES[:m]],
                 widths=[2.0] * m), static=True)
     elif key == "accel_tracked":
         rec.log("accel/tracking_error/max_norm", rr.SeriesLines(
@@ -141,7 +141,7 @@ def log_extra_style(rec: rr.RecordingStream, look: Look, key: str) -> None:
     elif key == "accel_desired" and look.per_agent and not look.second_order:
         for i in range(n):
             rec.log(f"accel/{i + 1}/desired", rr.SeriesLines(
-                colors=list(AXIS_COLORS[:m]), names=[f"{a} desired [m/s²]" for a in AXES[:m]],
+                colors=list(AXIS_COLORS[:m]), names=[f"a_{i + 1} {a} desired [m/s²]" for a in AXES[:m]],
                 widths=[1.0] * m), static=True)
     elif key == "accel_desired" and not look.second_order:
         rec.log("accel/desired/max_norm", rr.SeriesLines(colors=(0, 0, 0), names="max ||a_desired|| [m/s²]",
