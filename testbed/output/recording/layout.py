@@ -123,7 +123,7 @@ def camera(layout: Layout) -> rrb.EyeControls3D | None:
 def formation_view(layout: Layout) -> rrb.Spatial3DView:
     """The formation in its own frame (centroid, best-fit rotation onto the desired shape): the shape
     and its distortion, fixed on screen however far the formation travels; the desired shape is the
-    wide grey ghost."""
+    thin grey ghost."""
     r = max(float(layout.scale), 1e-9)
     position = [0.0, -0.05 * r, 1.9 * r] if layout.planar else [1.05 * r, -1.4 * r, 0.8 * r]
     eye = rrb.EyeControls3D(position=position, look_target=[0.0, 0.0, 0.0], eye_up=[0.0, 0.0, 1.0])

@@ -176,7 +176,8 @@ def log_extra_style(rec: rr.RecordingStream, look: Look, key: str) -> None:
 
 
 def log_formation_frame(rec: rr.RecordingStream, look: Look, radius: float, width: float, ecol: np.ndarray) -> None:
-    """The styles of ``formation/*`` (the formation in its own frame) and its fixed desired shape."""
+    """The styles of ``formation/*`` (the formation in its own frame) and its fixed desired shape
+    (thin grey, inside the coloured edges once the shape is reached, beside them where it is not)."""
     rec.log("formation/agents", rr.Points3D.from_fields(colors=look.colors, labels=[str(i + 1) for i in range(look.n)],
                                                         radii=radius, show_labels=False), static=True)
     rec.log("formation/edges", rr.LineStrips3D.from_fields(radii=width, colors=ecol if look.per_agent else None),
@@ -185,4 +186,4 @@ def log_formation_frame(rec: rr.RecordingStream, look: Look, radius: float, widt
         s0 = pad3(np.asarray(look.shape, dtype=np.float64) - np.asarray(look.shape).mean(axis=0))
         tails, heads = np.asarray(look.edge_tails), np.asarray(look.edge_heads)
         rec.log("formation/desired", rr.LineStrips3D(np.stack([s0[tails], s0[heads]], axis=1), colors=[GHOST],
-                                                     radii=ui(4.0)), static=True)
+                                                     radii=ui(1.0)), static=True)
