@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import socket
 import subprocess
 import time
 from pathlib import Path
@@ -50,7 +51,11 @@ def test_without_a_display_live_runs_headless_and_says_so(tmp_path: Path, monkey
 
 
 def test_live_needs_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main([*RUN, "--out", str(tmp_path / "r"), "--no-record", "--connect", "9876"]) == 2
+    with socket.socket() as listening:  # something listens: the address is accepted
+        listening.bind(("127.0.0.1", 0))
+        listening.listen()
+        port = listening.getsockname()[1]
+        assert main([*RUN, "--out", str(tmp_path / "r"), "--no-record", "--connect", str(port)]) == 2
     assert "no-record" in capsys.readouterr().err
 
 
@@ -88,3 +93,23 @@ def test_connect_streams_the_run_and_its_layout_to_a_viewer(tmp_path: Path) -> N
         assert span is not None and span[1] == end  # and the file is written as usual
     finally:
         viewer.stop(proc)
+
+
+def test_nobody_listening_runs_without_the_live_view_at_once(tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    port = viewer.free_port()  # free: nothing listens there
+    started = time.monotonic()
+    assert main([*RUN, "--out", str(tmp_path / "r"), "--connect", str(port)]) in (0, 1)
+    assert time.monotonic() - started < 20.0  # not the SDK's reconnection attempts
+    assert "nothing listens" in capsys.readouterr().err
+    span = time_range(tmp_path / "r" / "recording.rrd")
+    assert span is not None and span[1] == 1_000_000_000
+
+
+def test_live_with_a_display_spawns_a_viewer_and_streams_to_it(monkeypatch: pytest.MonkeyPatch) -> None:
+    spawned: list[list[str]] = []
+    monkeypatch.setattr(live, "has_display", lambda: True)
+    monkeypatch.setattr(live, "spawn_viewer", lambda port: spawned.append([str(port)]))
+    monkeypatch.setattr(live, "reachable", lambda url, timeout=1.0: True)
+    target = live.live_target(True, None)
+    assert len(spawned) == 1 and target.url == f"rerun+http://127.0.0.1:{spawned[0][0]}/proxy"

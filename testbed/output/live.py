@@ -10,13 +10,17 @@ machine without a display). Without a display ``--live`` says so and runs headle
 from __future__ import annotations
 
 import os
+import socket
 import subprocess
+import time
 from dataclasses import dataclass
+from urllib.parse import urlsplit
 
 from testbed.errors import InputError
 from testbed.output.viewer import free_port, has_display, rerun_command
 
 DEFAULT_PORT = 9876
+STARTUP_S = 20.0  # how long a spawned viewer may take to listen
 
 
 def grpc_url(address: str) -> str:
@@ -41,6 +45,21 @@ class Live:
     message: str
 
 
+def reachable(url: str, timeout: float = 1.0) -> bool:
+    """Whether something accepts connections at the URL's host and port (a viewer or a relay).
+
+    Checked before a run streams to it: an address nobody listens at would otherwise cost the
+    SDK's reconnection attempts (about 25 s) at the end of the run."""
+    parts = urlsplit(url)
+    if parts.hostname is None or parts.port is None:
+        return False
+    try:
+        with socket.create_connection((parts.hostname, parts.port), timeout=timeout):
+            return True
+    except OSError:
+        return False
+
+
 def spawn_viewer(port: int) -> None:
     """Open a viewer window listening on ``port``; it stays open after the run (the user closes it)."""
     env = {**os.environ, "RERUN_APP_ONLY": "true"}
@@ -54,6 +73,9 @@ def live_target(live: bool, connect: str | None) -> Live:
     nowhere (no display: the run goes on headless and still writes its recording)."""
     if connect is not None:
         url = grpc_url(connect)
+        if not reachable(url):
+            return Live(None, f"nothing listens at {url}: running without the live view (start a viewer with "
+                              "`rerun`, or `rerun --serve-grpc` without a display, then --connect to it)")
         return Live(url, f"streaming live to {url}")
     if not live:
         return Live(None, "")
@@ -64,4 +86,9 @@ def live_target(live: bool, connect: str | None) -> Live:
     port = free_port()
     spawn_viewer(port)
     url = grpc_url(str(port))
+    deadline = time.monotonic() + STARTUP_S
+    while not reachable(url, timeout=0.5):
+        if time.monotonic() > deadline:
+            return Live(None, f"the Rerun viewer did not open within {STARTUP_S:g} s: running without the live view")
+        time.sleep(0.2)
     return Live(url, f"streaming live to a new Rerun viewer ({url})")
