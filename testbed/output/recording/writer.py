@@ -202,11 +202,10 @@ class Recorder:
         index = self.samples + np.arange(K)
         self.samples += K
         new = [key for key in block.extras if key not in self._extras_styled]
-        for key in new:
+        for key in new:  # one blocking flush per key: the same order of style chunks in every file
             self._extras_styled.add(key)
             log_extra_style(self.rec, self.look, key)
-        if new:
-            self.rec.flush(timeout_sec=0.0)
+            self.rec.flush()
         out = Batches(t)
 
         with np.errstate(all="ignore"):
