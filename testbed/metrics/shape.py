@@ -15,9 +15,10 @@ import numpy as np
 from guidance.graph import FloatArray
 
 
-def align(q: FloatArray, p: FloatArray) -> FloatArray:
-    """q (..., n, m) moved onto p (..., n, m) by the proper rigid motion (rotation, no reflection,
-    and translation) that minimises sum_i ||R q_i + t - p_i||², vectorised over the leading axes."""
+def rigid_fit(q: FloatArray, p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The proper rigid motion (rotation, no reflection, and translation) that minimises
+    sum_i ||(q_i - q̄) R + p̄ - p_i||² for q, p (..., n, m), vectorised over the leading axes
+    (Kabsch). Returns (R (..., m, m) acting on row vectors, q̄ (..., 1, m), p̄ (..., 1, m))."""
     qc = q.mean(axis=-2, keepdims=True)
     pc = p.mean(axis=-2, keepdims=True)
     h = np.matmul(np.swapaxes(q - qc, -1, -2), p - pc)  # (..., m, m) cross-covariance
@@ -25,7 +26,14 @@ def align(q: FloatArray, p: FloatArray) -> FloatArray:
     d = np.sign(np.linalg.det(np.matmul(u, vt)))
     d = np.where(d == 0, 1.0, d)
     vt[..., -1, :] *= d[..., None]
-    aligned: FloatArray = np.matmul(q - qc, np.matmul(u, vt)) + pc
+    rot: FloatArray = np.matmul(u, vt)
+    return rot, qc, pc
+
+
+def align(q: FloatArray, p: FloatArray) -> FloatArray:
+    """q (..., n, m) moved onto p (..., n, m) by the proper rigid motion of :func:`rigid_fit`."""
+    rot, qc, pc = rigid_fit(q, p)
+    aligned: FloatArray = np.matmul(q - qc, rot) + pc
     return aligned
 
 
