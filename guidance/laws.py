@@ -13,7 +13,7 @@ own error (this is the paper's u = -v - B̄ D_z e - S̄1 D_z mu for c1 = c2 = 1)
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Protocol, runtime_checkable
+from typing import Literal, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
@@ -28,10 +28,8 @@ from guidance.motion import (
     distributed_acceleration_matrix,
     velocity_matrix,
 )
-
-# Above this many matrix entries, sparse products beat dense ones (measured: bench/).
-_DENSE_LIMIT = 4096
-
+from guidance.views import MotionParts, View, motion_parts, motion_term, per_sample
+from guidance.views import matrix_op as _matrix_op
 
 @dataclass(frozen=True, eq=False)
 class Formation:
@@ -80,12 +78,6 @@ class Formation:
         return np.sqrt(self.d2_head)
 
 
-def _matrix_op(M: FloatArray) -> FloatArray | scipy.sparse.csr_array:
-    if M.size <= _DENSE_LIMIT:
-        return np.ascontiguousarray(M)
-    return scipy.sparse.csr_array(M)
-
-
 @runtime_checkable
 class Law(Protocol):
     """What the simulation loop needs of a law."""
@@ -131,6 +123,38 @@ class Law(Protocol):
     def mu_hat(self, s: FloatArray) -> FloatArray | None:
         """The estimates of the mismatches (E,), None for laws without an estimator."""
         ...
+
+
+@runtime_checkable
+class PerAgentLaw(Law, Protocol):
+    """A law that can be evaluated from each agent's own view (an imperfect network)."""
+
+    def rates_view(self, view: View, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(output (n, m), ds/dt) with agent i's rows computed from the rows of ``view`` it owns;
+        equals ``rates(p, v, s)`` at ``perfect_view(p, v, graph)``."""
+        ...
+
+
+def supports_view(law: Law) -> bool:
+    """Whether ``law.rates_view`` is the per-agent form of its ``rates``: it has one, and no class
+    below the one defining ``rates_view`` overrides ``rates`` (a subclass that changes ``rates``
+    only would otherwise run a different law on an imperfect network)."""
+    if not isinstance(law, PerAgentLaw):
+        return False
+    mro = type(law).__mro__
+    owner_view = next(c for c in mro if "rates_view" in c.__dict__)
+    owner_rates = next(c for c in mro if "rates" in c.__dict__)
+    return issubclass(owner_view, owner_rates)
+
+
+class _Measured(NamedTuple):
+    """Each end's measurement of every edge and its own error: z (E, m), e (E,), seen_tail (E,) or None."""
+
+    z_t: FloatArray
+    z_h: FloatArray
+    e_t: FloatArray
+    e_h: FloatArray
+    seen_t: FloatArray | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,6 +218,21 @@ class _EdgeLaw:
         d2_tail = self._d2_head - self._mu
         return z * scale_t[:, None], z * scale_h[:, None], (r + bt) ** 2 - d2_tail, (r + bh) ** 2 - self._d2_head
 
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        raise NotImplementedError
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(output (n, m), ds/dt) from the true state: the law on a perfect network."""
+        return self._output(_Measured(*self._measure(p), None), v, s)
+
+    def rates_view(self, view: View, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(output (n, m), ds/dt) from each agent's view: its own errors from the z it measured,
+        ||z||² - (d_k² - mu_k) at the tail and ||z||² - d_k² at the head, zero on a lost edge."""
+        zt, zh = view.z_tail, view.z_head
+        e_t = (np.einsum("ij,ij->i", zt, zt) - self._d2_head + self._mu) * view.seen_tail
+        e_h = (np.einsum("ij,ij->i", zh, zh) - self._d2_head) * view.seen_head
+        return self._output(_Measured(zt, zh, e_t, e_h, view.seen_tail), view.v, s)
+
     def _shape_term(self, z_t: FloatArray, z_h: FloatArray, e_t: FloatArray, e_h: FloatArray) -> FloatArray:
         """Σ_k b_ik z_k e_k^(i) (n, m) with each agent's own measurement and error."""
         out: FloatArray = self._S1 @ (z_t * e_t[:, None]) + self._S2 @ (z_h * e_h[:, None])
@@ -229,9 +268,8 @@ class GradientLaw(_EdgeLaw):
     has_estimator: bool = False
     has_motion: bool = False
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z_t, z_h, e_t, e_h = self._measure(p)
-        return -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return -self.c1 * v - self.c2 * self._shape_term(m.z_t, m.z_h, m.e_t, m.e_h), s[:0]
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """φ = ½||v||² + c2/4 ||e||² (eq. phi); no Lyapunov function with mismatches."""
@@ -259,10 +297,11 @@ class _EstimatorLaw(_EdgeLaw):
     def mu_hat(self, s: FloatArray) -> FloatArray | None:
         return s
 
-    def _accel(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _accel(self, m: _Measured, v: FloatArray, s: FloatArray) -> FloatArray:
         """u = -c1 v - c2 (B̄ D_z e + S̄1 D_z (mu - mu_hat)), with the tails' z and own errors."""
-        z_t, z_h, e_t, e_h = self._measure(p)
-        return -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t - s, e_h), z_t, e_t
+        e_t = m.e_t - s if m.seen_t is None else m.e_t - s * m.seen_t
+        out: FloatArray = -self.c1 * v - self.c2 * self._shape_term(m.z_t, m.z_h, e_t, m.e_h)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -279,10 +318,9 @@ class VelocityEstimatorLaw(_EstimatorLaw):
     has_estimator: bool = True
     has_motion: bool = False
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        u, z_t, _ = self._accel(p, v, s)
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
         v_tail = self._S1.T @ v  # (E, m): each edge's tail velocity
-        return u, self.sign * np.einsum("ij,ij->i", z_t, v_tail)
+        return self._accel(m, v, s), self.sign * np.einsum("ij,ij->i", m.z_t, v_tail)
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """V = ½||v||² + c2/4 ||e||² + c2/2 ||mu - mu_hat||², with dV/dt = -c1 ||v||²."""
@@ -319,9 +357,9 @@ class GainEstimatorLaw(_EstimatorLaw):
                 P = scipy.linalg.solve_continuous_lyapunov(F.T, -2.0 * np.eye(size))
         object.__setattr__(self, "_P", P)
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        u, _, e_t = self._accel(p, v, s)
-        return u, self.kappa * (e_t - s)
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        ds = self.kappa * (m.e_t - s)
+        return self._accel(m, v, s), ds if m.seen_t is None else ds * m.seen_t  # a lost edge holds its estimate
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """eq. (Vh2): [v; e]ᵀ P [v; e] + ½||h||², h = e + mu - mu_hat, Fᵀ P + P F = -2I.
@@ -345,47 +383,6 @@ class GainEstimatorLaw(_EstimatorLaw):
         return out
 
 
-_Op = FloatArray | scipy.sparse.csr_array
-
-
-@dataclass(frozen=True, eq=False)
-class _MotionParts:
-    """Ā z split by who measures: the tails' entries act on z as the tail measures it, the heads'
-    on z as the head does. ``whole`` is the single product used when every agent measures the
-    same z (no range bias)."""
-
-    whole: _Op | None
-    tail: _Op | None
-    head: _Op | None
-
-
-def _motion_parts(graph: Graph, A: FloatArray, split: bool) -> _MotionParts:
-    if not split:
-        return _MotionParts(_matrix_op(A), None, None)
-    at_tail = np.where(graph.S1 > 0, A, 0.0)
-    at_head = np.where(graph.S2 < 0, A, 0.0)
-    if np.any(A - at_tail - at_head != 0):
-        raise ValueError("a range bias needs a distributed motion matrix (entries only on each agent's own edges)")
-    return _MotionParts(None, _matrix_op(at_tail), _matrix_op(at_head))
-
-
-def _per_sample(op: _Op, z: FloatArray) -> FloatArray:
-    """op @ z[k] for every sample k: op (n, E) dense or CSR, z (K, E, m) -> (K, n, m), one product."""
-    K, E, m = z.shape
-    flat = op @ np.ascontiguousarray(z.transpose(1, 0, 2)).reshape(E, K * m)
-    out: FloatArray = np.asarray(flat).reshape(-1, K, m).transpose(1, 0, 2)
-    return out
-
-
-def _motion_term(parts: _MotionParts, z_t: FloatArray, z_h: FloatArray) -> FloatArray:
-    if parts.whole is not None:
-        whole: FloatArray = parts.whole @ z_t
-        return whole
-    assert parts.tail is not None and parts.head is not None
-    out: FloatArray = parts.tail @ z_t + parts.head @ z_h
-    return out
-
-
 AccelerationTerm = Literal["distributed", "full"]
 
 
@@ -407,7 +404,11 @@ class MotionLaw(_EdgeLaw):
     A_a: FloatArray = field(init=False, repr=False)
     A: FloatArray = field(init=False, repr=False)
     exact_distributed: bool = field(init=False, repr=False, default=True)
-    _A_parts: _MotionParts = field(init=False, repr=False)
+    _A_parts: MotionParts = field(init=False, repr=False)
+    _A_view: MotionParts = field(init=False, repr=False)  # split by who measures, for views
+
+    def _motion(self, m: _Measured) -> FloatArray:
+        return motion_term(self._A_parts if m.seen_t is None else self._A_view, m.z_t, m.z_h)
     _Av_op: FloatArray | scipy.sparse.csr_array = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -423,18 +424,18 @@ class MotionLaw(_EdgeLaw):
         object.__setattr__(self, "exact_distributed", exact)
         A = control_matrix(A_v, A_a, self.c1)
         object.__setattr__(self, "A", A)
-        object.__setattr__(self, "_A_parts", _motion_parts(g, A, self.range_bias is not None))
+        object.__setattr__(self, "_A_parts", motion_parts(g, A, self.range_bias is not None))
+        object.__setattr__(self, "_A_view", motion_parts(g, A, True, strict=False))
         object.__setattr__(self, "_Av_op", _matrix_op(A_v))
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z_t, z_h, e_t, e_h = self._measure(p)
-        u = -self.c1 * v - self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h)
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        u = -self.c1 * v - self.c2 * self._shape_term(m.z_t, m.z_h, m.e_t, m.e_h) + self._motion(m)
         return u, s[:0]
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """eq. (Vmot) with epsilon = 0: c2/4 ||e||² + ½||e_v||², e_v = v - Ā_v z."""
         z, e = self._edges_samples(p)
-        return self._energy(v - _per_sample(self._Av_op, z), e)
+        return self._energy(v - per_sample(self._Av_op, z), e)
 
 
 @dataclass(frozen=True, eq=False)
@@ -446,9 +447,8 @@ class FirstOrderGradientLaw(_EdgeLaw):
     has_estimator: bool = False
     has_motion: bool = False
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z_t, z_h, e_t, e_h = self._measure(p)
-        return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h), s[:0]
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return -self.c2 * self._shape_term(m.z_t, m.z_h, m.e_t, m.e_h), s[:0]
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """c2/4 ||e||²; no Lyapunov function with mismatches."""
@@ -469,17 +469,21 @@ class FirstOrderMotionLaw(_EdgeLaw):
     has_estimator: bool = False
     has_motion: bool = True
     A_v: FloatArray = field(init=False, repr=False)
-    _A_parts: _MotionParts = field(init=False, repr=False)
+    _A_parts: MotionParts = field(init=False, repr=False)
+    _A_view: MotionParts = field(init=False, repr=False)  # split by who measures, for views
+
+    def _motion(self, m: _Measured) -> FloatArray:
+        return motion_term(self._A_parts if m.seen_t is None else self._A_view, m.z_t, m.z_h)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         A_v = velocity_matrix(self.formation.graph, self.params)
         object.__setattr__(self, "A_v", A_v)
-        object.__setattr__(self, "_A_parts", _motion_parts(self.formation.graph, A_v, self.range_bias is not None))
+        object.__setattr__(self, "_A_parts", motion_parts(self.formation.graph, A_v, self.range_bias is not None))
+        object.__setattr__(self, "_A_view", motion_parts(self.formation.graph, A_v, True, strict=False))
 
-    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
-        z_t, z_h, e_t, e_h = self._measure(p)
-        return -self.c2 * self._shape_term(z_t, z_h, e_t, e_h) + _motion_term(self._A_parts, z_t, z_h), s[:0]
+    def _output(self, m: _Measured, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return -self.c2 * self._shape_term(m.z_t, m.z_h, m.e_t, m.e_h) + self._motion(m), s[:0]
 
     def lyapunov_samples(self, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:
         """c2/4 ||e||² (the shape part: the motion term has no energy of its own)."""

@@ -59,7 +59,7 @@ class RunResult:
 
 def plant_of(built: Built) -> Plant:
     """The plant of an assembled run (ideal integrators or its vehicle fleet)."""
-    return make_plant(built.scenario, built.law, built.p0, built.v0, built.fleet, built.rng)
+    return make_plant(built.scenario, built.law, built.p0, built.v0, built.fleet, built.rng, built.links)
 
 
 def load(source: ScenarioSource, overrides: Overrides = ()) -> Scenario:

@@ -19,6 +19,7 @@ from testbed.assemble.fleet import build_fleet, fleet_warnings, ideal_plant_warn
 from testbed.assemble.formation import build_formation, rigidity_analysis, rigidity_error
 from testbed.assemble.initial import initial_state
 from testbed.assemble.law import build_law, law_analysis, motion_of
+from testbed.assemble.sensing import build_links
 from testbed.config.messages import line_of
 from testbed.config.paths import parse_path
 from testbed.config.schema import Scenario
@@ -82,6 +83,7 @@ def _build(scn: Scenario, file: str) -> Built:
     entry, law = built_law
     p0, v0 = state
     analysis.update(law_analysis(entry, law, formation, scn.guidance, p0, v0))
+    links = build_links(scn, formation, law, p0, v0, file)
     fleet = build_fleet(scn, law, formation.n)
     sim = scn.sim
     if fleet is None and sim.backend == "compiled" and compiled_form(law, sim.integrator, sim.backend) is None:
@@ -89,4 +91,5 @@ def _build(scn: Scenario, file: str) -> Built:
                          field="sim.backend")
     analysis["warnings"] = ideal_plant_warnings(scn) if fleet is None else fleet_warnings(scn, fleet, law, p0, v0)
     check_expectations(scn, skeleton_of(scn, formation, law, p0, v0, analysis, file), file)
-    return Built(scn, formation, law, entry, p0, v0, analysis, rest_rng, motion_of(entry, law), fleet, file)
+    return Built(scn, formation, law, entry, p0, v0, analysis, rest_rng, motion_of(entry, law), fleet, file,
+                 links)

@@ -13,6 +13,7 @@ from guidance.motion import MotionParameters
 from testbed.config.schema import Scenario
 from testbed.plants.vehicles.fleet import Fleet
 from testbed.plugins.laws import LawEntry
+from testbed.sensing.links import Links
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,3 +35,4 @@ class Built:
     motion: MotionParameters | None
     fleet: Fleet | None
     file: str = "<scenario>"
+    links: Links | None = None  # the network's links; None: a perfect network

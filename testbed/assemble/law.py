@@ -10,6 +10,7 @@ from guidance.analysis import rigid_body_fit
 from guidance.graph import FloatArray
 from guidance.laws import Formation, Law
 from guidance.motion import MotionParameters, predicted_speeds, predicted_velocities
+from testbed.assemble.sensing import context_bias
 from testbed.config.schema import Scenario
 from testbed.errors import InputError
 from testbed.plugins.laws import LawContext, LawEntry, law_entry
@@ -23,13 +24,13 @@ class MovingLaw(Protocol):
 
 
 def range_bias(scn: Scenario, n: int) -> FloatArray | None:
-    """(n,) m per agent, or None."""
-    b = scn.sensors.range_bias
+    """(n,) m per agent that the law measures itself (a perfect network), or None."""
+    b, where = context_bias(scn)
     if b is None:
         return None
     if isinstance(b, list):
         if len(b) != n:
-            raise InputError(f"needs one value per agent ({n}), got {len(b)}", field="sensors.range_bias")
+            raise InputError(f"needs one value per agent ({n}), got {len(b)}", field=where)
         return np.asarray(b, dtype=np.float64)
     return np.full(n, float(b))
 

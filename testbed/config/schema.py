@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, field_validator, model_validator
 
 from testbed.config.paths import parse_path
+from testbed.config.sensing import SensingSpec
 from testbed.fields import (
     Finite,
     NonNegFloat,
@@ -311,7 +312,10 @@ class Scenario(StrictModel):
         "ideal", description="ideal double integrators, one vehicle group, or a list of groups (a mixed fleet)"
     )
     tracking: TrackingSpec = Field(default_factory=lambda: TrackingSpec())
-    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec())
+    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec(), description="the earlier spelling of "
+                                "sensing's noise and range bias (vehicle plants; noise on absolute positions)")
+    sensing: SensingSpec = Field(default_factory=lambda: SensingSpec(),
+                                 description="per-link sensing and the agents' clocks (default: a perfect network)")
     wind: WindSpec = Field(default_factory=WindSpec)
     world: WorldSpec = Field(default_factory=lambda: WorldSpec())
     sim: SimSpec

@@ -31,6 +31,7 @@ from guidance.laws import (
     MotionLaw,
     VelocityEstimatorLaw,
 )
+from guidance.views import View
 from testbed.metrics.trace import update
 
 try:
@@ -286,7 +287,39 @@ if HAVE_NUMBA:
         _observe(p, tails, heads, d2h, trace, step0 + nsteps)
 
 
+    @numba.njit(cache=True, fastmath=False)
+    def _rates_view(zt, zh, v, s, seen_t, seen_h, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At,  # type: ignore[no-untyped-def]
+                    Ah, out, ds):
+        """``rates_view`` of the built-in laws: each end's output terms from the z it measured."""
+        n, m = v.shape
+        for i in range(n):
+            for d in range(m):
+                out[i, d] = -c1 * v[i, d] if k_order == 2 else 0.0
+        for k in range(tails.shape[0]):
+            t = tails[k]
+            h = heads[k]
+            st = seen_t[k]
+            zt2 = 0.0
+            zh2 = 0.0
+            for d in range(m):
+                zt2 += zt[k, d] * zt[k, d]
+                zh2 += zh[k, d] * zh[k, d]
+            e_tail = (zt2 - d2h[k] + mu[k]) * st
+            e_head = (zh2 - d2h[k]) * seen_h[k]
+            e_used = e_tail - s[k] * st if (k_code == EST_VELOCITY or k_code == EST_GAIN) else e_tail
+            zv = 0.0
+            for d in range(m):
+                out[t, d] += -c2 * zt[k, d] * e_used + At[k] * zt[k, d]
+                out[h, d] += c2 * zh[k, d] * e_head + Ah[k] * zh[k, d]
+                zv += zt[k, d] * v[t, d]
+            if k_code == EST_VELOCITY:
+                ds[k] = sign * zv
+            elif k_code == EST_GAIN:
+                ds[k] = kappa * (e_tail - s[k]) * st
+
     rates_kernel: Callable[..., None] = _rates
+    trace_observe: Callable[..., None] = _observe
+    rates_view_kernel: Callable[..., None] = _rates_view
     rates_samples_kernel: Callable[..., None] = _rates_samples
 
 
@@ -314,6 +347,36 @@ def fast_rates(law: Law) -> RatesFn:
     if k is None:
         return law.rates
     return FastRates(k)
+
+
+@dataclass(frozen=True, eq=False)
+class ViewRates:
+    """``law.rates_view`` compiled where the kernels cover the law (the same values), with
+    ``truth`` the law's ``rates`` as :func:`fast_rates` gives it (for the recorded outputs)."""
+
+    law: Any
+    kernel: KernelLaw | None
+    truth: RatesFn
+
+    @staticmethod
+    def of(law: Any) -> ViewRates:
+        k = kernel_law(law) if HAVE_NUMBA else None
+        return ViewRates(law, k, fast_rates(law))
+
+    @property
+    def backend(self) -> str:
+        return "numpy" if self.kernel is None else "compiled"
+
+    def __call__(self, view: View, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if self.kernel is None:
+            out: tuple[FloatArray, FloatArray] = self.law.rates_view(view, s)
+            return out
+        u = np.empty_like(view.v)
+        ds = np.zeros_like(s)
+        c = np.ascontiguousarray
+        rates_view_kernel(c(view.z_tail), c(view.z_head), c(view.v), c(s), c(view.seen_tail), c(view.seen_head),
+                          *self.kernel.args, u, ds)
+        return u, ds
 
 
 def output_samples(rates_fn: RatesFn, p: FloatArray, v: FloatArray, s: FloatArray) -> FloatArray:

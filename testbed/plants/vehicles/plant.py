@@ -23,11 +23,12 @@ from guidance.laws import Law
 from testbed.config.schema import Scenario
 from testbed.metrics.state import state_block
 from testbed.metrics.trace import ErrorTrace
-from testbed.plants.ideal.kernels import ErrorObserver, fast_rates
+from testbed.plants.ideal.kernels import ErrorObserver, ViewRates, fast_rates
 from testbed.plants.ideal.plant import IdealPlant
 from testbed.plants.vehicles.fleet import Fleet, Group
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
 from testbed.plants.vehicles.world import build_world
+from testbed.sensing.network import Network
 from tracking.rotations import yaw_quat
 
 _RESET_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
@@ -37,7 +38,7 @@ class VehiclePlant:
     """A MuJoCo fleet under the scenario's guidance and trackers (see the module docstring)."""
 
     def __init__(self, scn: Scenario, law: Law, p0: FloatArray, v0: FloatArray, fleet: Fleet,
-                 rng: np.random.Generator):
+                 rng: np.random.Generator, network: Network | None = None):
         self.scenario, self.fleet = scn, fleet
         self.law = law
         self.dt = scn.sim.dt
@@ -74,6 +75,10 @@ class VehiclePlant:
         self.law_rates = fast_rates(self.law) if scn.tracking.backend == "auto" else self.law.rates
         self.noise_rng = rng
         self.sensors = scn.sensors
+        self.network = network  # None: a perfect network (the law sees the measured truth)
+        self.view_rates = None if network is None else ViewRates.of(self.law)
+        self._ds_held = np.zeros(self.s.shape[0])
+        self._tails = np.asarray(formation.graph.tails)
         self.gusts = [(g.start, g.start + g.duration, np.asarray(g.velocity, float)) for g in scn.wind.gusts]
         self._wind_now = self.wind.copy()
         # zero-order-held commands and measurements
@@ -167,6 +172,9 @@ class VehiclePlant:
     def _guidance_tick(self) -> None:
         p, v = self.p_true, self.v_true
         self._observe(p, self.steps)
+        if self.network is not None:
+            self._network_tick()
+            return
         sens = self.sensors
         if sens.position_noise > 0:
             p = p + self.noise_rng.normal(0.0, sens.position_noise, p.shape)
@@ -176,6 +184,23 @@ class VehiclePlant:
             u, ds = self.law_rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
         self.command = u
+
+    def _network_tick(self) -> None:
+        """Each agent whose clock fires acts on its own view; the others hold their commands."""
+        assert self.network is not None and self.view_rates is not None
+        view = self.network.tick(self.steps // self.k_guid, self.p_true, self.v_true)
+        fired = self.network.fired
+        if fired.any():
+            with np.errstate(all="ignore"):
+                u, ds = self.view_rates(view, self.s)
+            command = self.command.copy()  # a new array: the compiled ticks' bound command is replaced, not edited
+            command[fired] = u[fired]
+            self.command = command
+            if ds.shape[0]:
+                own = fired[self._tails]
+                self._ds_held[own] = ds[own]
+        if self.s.shape[0]:
+            self.s = self.s + (self.k_guid * self.dt) * self._ds_held
 
     def _update_wind(self) -> None:
         t = self.steps * self.dt
@@ -271,7 +296,9 @@ class VehiclePlant:
         return self.p_true, self.v_true, self.s
 
     def extras(self) -> dict[str, FloatArray]:
+        sensed = {} if self.network is None else self.network.recorded(self.p_true)
         return {
+            **sensed,
             "accel_desired": self.accel_desired,
             "accel_tracked": self.a_meas,
             "ideal_p": self.twin.p,
@@ -306,6 +333,7 @@ class VehiclePlant:
             "vehicles": [{"vehicle": g.spec.vehicle, "tracker": g.tracker_entry.name,
                           "agents": (g.agents + 1).tolist()} for g in self.groups],
             "mujoco_warnings": self.world.warnings(),
+            **({} if self.network is None else {"network": self.network.summary()}),
         }
 
 

@@ -1,0 +1,152 @@
+"""Compiled (numba) network: one tick of every link and clock, and whole runs of the ideal plant
+under an imperfect network (network tick, per-agent law, exact held-input integration, error
+trace) without Python between steps. :class:`testbed.sensing.network.Network` is the numpy
+reference; ``tests/test_sensing.py`` checks the two against each other.
+
+Random numbers come in as arrays (drawn by numpy from the run's seeded streams, a block of ticks
+at a time), so the compiled and the numpy network see the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from testbed.plants.ideal.kernels import HAVE_NUMBA
+
+if HAVE_NUMBA:
+    import numba
+    import numpy as np
+
+    from testbed.plants.ideal.kernels import rates_view_kernel, trace_observe
+
+    @numba.njit(cache=True)
+    def _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas,  # type: ignore[no-untyped-def]
+                  tails_l, heads_l, period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period,
+                  jitter, u, nz, vn, jt, stats, events):
+        """One base tick j in place. stats: [attempts, delivered, age sum, age count, events, max age].
+        events (cap, 3): [tick, link, now inside] of range changes (stats[4] of them)."""
+        H = hist.shape[0]
+        n, m = p.shape
+        slot = j % H
+        for i in range(n):
+            for d in range(m):
+                hist[slot, i, d] = p[i, d]
+        zz = np.zeros(3)
+        for ln in range(period.shape[0]):
+            if j % period[ln] != 0:
+                continue
+            src = j - delay[ln]
+            if src < 0:
+                src = 0
+            sl = src % H
+            t = tails_l[ln]
+            h = heads_l[ln]
+            r2 = 0.0
+            for d in range(m):
+                zz[d] = hist[sl, t, d] - hist[sl, h, d]
+                r2 += zz[d] * zz[d]
+            stats[0] += 1.0
+            dist = math.sqrt(r2)
+            inside = dist <= reach[ln]
+            if inside != in_range[ln]:
+                c = int(stats[4])
+                if c < events.shape[0]:
+                    events[c, 0] = j
+                    events[c, 1] = ln
+                    events[c, 2] = 1 if inside else 0
+                stats[4] += 1.0
+                in_range[ln] = inside
+            if not inside:
+                seen[ln] = 0.0
+                info[ln] = -1
+                for d in range(m):
+                    held[ln, d] = 0.0
+                continue
+            if u.shape[0] > 0 and u[ln] < dropout[ln]:
+                continue
+            if bias[ln] != 0.0:
+                scale = 1.0 + bias[ln] / max(dist, 1e-300)
+                for d in range(m):
+                    zz[d] = zz[d] * scale
+            if hs[ln] != 0.0 or hc[ln] != 1.0:
+                x = hc[ln] * zz[0] - hs[ln] * zz[1]
+                y = hs[ln] * zz[0] + hc[ln] * zz[1]
+                zz[0] = x
+                zz[1] = y
+            for d in range(m):
+                held[ln, d] = zz[d] + (nz[ln, d] * noise[ln] if nz.shape[0] > 0 else 0.0)
+            seen[ln] = 1.0
+            info[ln] = src
+            stats[1] += 1.0
+        for ln in range(info.shape[0]):
+            if info[ln] >= 0:
+                age = j - info[ln]
+                stats[2] += age
+                stats[3] += 1.0
+                if age > stats[5]:
+                    stats[5] = age
+        for i in range(n):
+            fired[i] = next_tick[i] <= j
+            if fired[i]:
+                step = clock_period[i]
+                if jitter > 0:
+                    step += int(math.floor(jt[i] * (2 * jitter + 1))) - jitter
+                if step < 1:
+                    step = 1
+                next_tick[i] = j + step
+            for d in range(m):
+                vmeas[i, d] = v[i, d] + (vn[i, d] * vel_noise[i] if vn.shape[0] > 0 else 0.0)
+
+    @numba.njit(cache=True)
+    def _sampled_steps(p, v, s, uh, dsh, dt, nsteps, step0, k, trace, net, rnd, law, zt, zh, ut, ds):  # type: ignore[no-untyped-def]
+        """``nsteps`` exact held-input steps from step ``step0``, the network ticking every ``k``
+        steps (tick r of this call uses row r of each random block; a block with no columns
+        stands for draws that are not needed)."""
+        (hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l, period, delay, dropout, noise,
+         reach, bias, hc, hs, vel_noise, clock_period, jitter, stats, events) = net
+        u_blk, nz_blk, vn_blk, jt_blk = rnd
+        (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah) = law
+        n, m = p.shape
+        E = tails.shape[0]
+        ns = s.shape[0]
+        r = 0
+        for it in range(nsteps):
+            for i in range(n):
+                for d in range(m):
+                    if k_order == 2:
+                        p[i, d] += dt * v[i, d] + (0.5 * dt * dt) * uh[i, d]
+                        v[i, d] += dt * uh[i, d]
+                    else:
+                        v[i, d] = uh[i, d]
+                        p[i, d] += dt * uh[i, d]
+            for q in range(ns):
+                s[q] += dt * dsh[q]
+            step = step0 + it + 1
+            trace_observe(p, tails, heads, d2h, trace, step)
+            if step % k == 0:
+                j = step // k
+                _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l,
+                          period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period, jitter,
+                          u_blk[r], nz_blk[r], vn_blk[r], jt_blk[r], stats, events)
+                r += 1
+                for q in range(E):
+                    for d in range(m):
+                        zt[q, d] = held[q, d]
+                        zh[q, d] = held[E + q, d]
+                rates_view_kernel(zt, zh, vmeas, s, seen[:E], seen[E:], k_code, k_order, tails, heads, d2h, mu, c1,
+                                  c2, kappa, sign, At, Ah, ut, ds)
+                for i in range(n):
+                    if fired[i]:
+                        for d in range(m):
+                            uh[i, d] = ut[i, d]
+                for q in range(ns):
+                    if fired[tails[q]]:
+                        dsh[q] = ds[q]
+                if k_order == 1:
+                    for i in range(n):
+                        for d in range(m):
+                            v[i, d] = uh[i, d]
+
+    net_tick_kernel: Callable[..., None] = _net_tick
+    sampled_steps_kernel: Callable[..., None] = _sampled_steps
