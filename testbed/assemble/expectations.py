@@ -7,9 +7,15 @@ from typing import Any
 
 from guidance.graph import FloatArray
 from guidance.laws import Formation, Law
+from testbed.assemble.sensing import imperfect
 from testbed.config.schema import Scenario
 from testbed.errors import InputError, InputErrors
 from testbed.metrics.skeleton import FREE, check_metric, ideal_plant_blocks, summary_skeleton
+
+
+# the summary's ``network`` block under an imperfect network (testbed.sensing.network.Network.summary)
+NETWORK_BLOCK: dict[str, Any] = {"delivered_fraction": 1.0, "mean_age": 0.0, "max_age": 0.0, "measurements": 0,
+                                 "lost_edges": FREE, "out_of_range_at_end": 0}
 
 
 def skeleton_of(scn: Scenario, formation: Formation, law: Law, p0: FloatArray, v0: FloatArray,
@@ -18,10 +24,14 @@ def skeleton_of(scn: Scenario, formation: Formation, law: Law, p0: FloatArray, v
     its own (any name goes there until the run)."""
     if not scn.groups:
         blocks: dict[str, Any] = ideal_plant_blocks()
+        if imperfect(scn):
+            blocks["network"] = NETWORK_BLOCK
     else:
         twin = summary_skeleton(scn, formation, law, p0, v0, analysis, file, {})["final"]
         blocks = {"ideal": {k: twin[k] for k in twin if k not in ("max_error_norm", "within_estimator_bound",
                                                                    "steady")}, "": FREE}
+        if imperfect(scn):
+            blocks["network"] = NETWORK_BLOCK
     return summary_skeleton(scn, formation, law, p0, v0, analysis, file, blocks)
 
 
