@@ -83,6 +83,7 @@ from testbed.output.recording.layout import (
     default_blueprint,
     recording_id,
 )
+from testbed.output.recording.sensing import add_sensing, log_sensing_style
 from testbed.output.recording.styles import Look, log_extra_style, log_static
 
 
@@ -145,6 +146,7 @@ class Recorder:
         self.t_first: float | None = None
         self.t_last: float | None = None
         self._extras_styled: set[str] = set()
+        self.sensed_agent = built.scenario.sensing.record_agent - 1
         self._trail_last: dict[str, np.ndarray] = {}
         self._p_last: np.ndarray | None = None
         self._v_last: np.ndarray | None = None
@@ -209,6 +211,8 @@ class Recorder:
         for key in new:
             self._extras_styled.add(key)
             log_extra_style(self.rec, self.look, key)
+            if key == "sensed_neighbours":
+                log_sensing_style(self.rec)
         if new:
             self.rec.flush(timeout_sec=0.0)
         out = Batches(t)
@@ -275,6 +279,7 @@ class Recorder:
                 out.scalars(ok, "energy/V", V[ok])
                 self._track("energy", t[ok], V[ok])
             self._add_world_extras(out, block, P, index)
+            add_sensing(out, block, P, self.sensed_agent)
         out.send(self.rec)
         if self.samples == K:  # the first block: the constant references start here
             self._send_references(self.t_first)
