@@ -32,7 +32,7 @@ from testbed.metrics.skeleton import check_metric, ideal_plant_blocks, summary_s
 CORPUS = Path(__file__).parent / "bad_inputs"
 FILES = sorted(CORPUS.glob("*.yaml"))
 CATEGORIES = ("yaml", "type", "missing", "law", "integrator", "plant", "unknown", "incidence", "edges", "points",
-              "count", "rigidity", "shape", "number", "rate", "metric", "expect")
+              "count", "rigidity", "shape", "number", "rate", "metric", "expect", "sensing")
 
 
 def header(path: Path) -> tuple[list[str], int | None]:

@@ -115,10 +115,7 @@ def _located(errors: list[InputError], file: str) -> list[InputError]:
         return errors
     for e in errors:
         if e.field and e.line is None:
-            parts: list[str | int] = []
-            for p in e.field.split("."):
-                parts.append(int(p) if p.isdigit() else p)
-            e.line = line_of(lines, parts)
+            e.line = line_of(lines, e.field.split("."))
             e.file = file
     return errors
 

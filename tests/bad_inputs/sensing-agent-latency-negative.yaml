@@ -1,0 +1,14 @@
+# Malformed: a negative latency in an agent's override.
+# expect: sensing.agents[2].latency | greater than or equal to 0
+# line: 14
+name: bad
+dimension: 3
+formation:
+  shape: {tetrahedron: {side: 2.0}}
+guidance: {law: gradient, c1: 2.0, c2: 0.5}
+initial:
+  positions: {around_shape: {sigma: 0.2}}
+sim: {duration: 0.1, dt: 0.002}
+sensing:
+  agents:
+    2: {latency: -1}
