@@ -30,6 +30,17 @@ if HAVE_NUMBA:
 EVENTS_CAP = 4096  # range events kept per kernel call before they are read out
 
 
+def rotation(heading: FloatArray, m: int) -> FloatArray:
+    """(k, m, m) rotations by ``heading`` (k,) rad about +z (in the plane for m = 2): what an agent
+    with that compass error does to every relative position it measures."""
+    c, s = np.cos(heading), np.sin(heading)
+    R = np.zeros((heading.shape[0], m, m))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1] = c, -s, s, c
+    if m == 3:
+        R[:, 2, 2] = 1.0
+    return R
+
+
 class Network:
     """Each agent's held measurement of each of its edges and its guidance clock.
 

@@ -1,0 +1,255 @@
+"""Sensing (testbed.sensing, guidance.views): each agent's view, the per-agent law, the network.
+
+The per-agent form of every built-in law equals its perfect-network form at the true view; each
+agent's output depends only on its own rows of the view (a loop reference agent by agent); the
+compiled view kernel and network equal their numpy references; latency, rate, dropout, range and
+heading do what they say; and the gradient terms are rotation-equivariant while the motion terms
+are not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import testbed
+
+from guidance.graph import FloatArray
+from guidance.laws import GradientLaw, MotionLaw, VelocityEstimatorLaw, supports_view
+from guidance.motion import design_motion
+from guidance.views import View, perfect_view
+from testbed.api import load, plant_of, run
+from testbed.assemble.build import build
+from testbed.errors import InputError
+from testbed.plants.ideal import kernels
+from testbed.plugins import LAWS
+from testbed.sensing.network import Network, rotation
+from tests.test_kernels import _laws
+
+pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
+NET = "scenarios/network"
+
+
+def _view(law: GradientLaw, rng: np.random.Generator, lost: float = 0.3) -> View:
+    """A view where the two ends of every edge disagree and some edges are lost to one end."""
+    f = law.formation
+    p = f.shape + rng.normal(0, 0.1, f.shape.shape)
+    z = p[f.graph.tails] - p[f.graph.heads]
+    seen_t = (rng.random(z.shape[0]) >= lost).astype(float)
+    seen_h = (rng.random(z.shape[0]) >= lost).astype(float)
+    z_t = (z + rng.normal(0, 0.05, z.shape)) * seen_t[:, None]
+    z_h = (z + rng.normal(0, 0.05, z.shape)) * seen_h[:, None]
+    return View(z_t, z_h, rng.normal(0, 0.3, p.shape), seen_t, seen_h)
+
+
+@pytest.mark.parametrize(("dim", "n", "seed"), [(2, 6, 0), (3, 5, 1), (3, 40, 2)])
+def test_the_view_of_a_perfect_network_is_the_law(dim: int, n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for law in _laws(dim, n, seed):
+        assert supports_view(law)
+        f = law.formation
+        p = f.shape + rng.normal(0, 0.1, f.shape.shape)
+        v = rng.normal(0, 0.3, p.shape)
+        s = law.initial_state() + rng.normal(0, 0.1, law.state_size)
+        a_ref, r_ref = law.rates(p, v, s)
+        a, r = law.rates_view(perfect_view(p, v, f.graph), s)  # type: ignore[attr-defined]
+        # z = p_t - p_h against Bᵀ p: equal up to the rounding of the product
+        np.testing.assert_allclose(a, a_ref, rtol=1e-12, atol=1e-12, err_msg=law.name)
+        np.testing.assert_allclose(r, r_ref, rtol=1e-12, atol=1e-12, err_msg=law.name)
+
+
+@pytest.mark.parametrize(("dim", "n", "seed"), [(2, 6, 3), (3, 5, 4), (3, 60, 5)])
+def test_compiled_views_equal_the_numpy_views(dim: int, n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for law in _laws(dim, n, seed):
+        fast = kernels.ViewRates.of(law)
+        assert fast.kernel is not None
+        view = _view(law, rng)  # type: ignore[arg-type]
+        s = law.initial_state() + rng.normal(0, 0.1, law.state_size)
+        a_ref, r_ref = law.rates_view(view, s)  # type: ignore[attr-defined]
+        a, r = fast(view, s)
+        np.testing.assert_allclose(a, a_ref, rtol=1e-12, atol=1e-12, err_msg=law.name)
+        np.testing.assert_allclose(r, r_ref, rtol=1e-12, atol=1e-12, err_msg=law.name)
+
+
+def test_each_agent_acts_on_its_own_rows_only() -> None:
+    """Agent by agent, with loops (the slow reference): the gradient and the velocity estimator
+    from what that agent measured, nothing else."""
+    rng = np.random.default_rng(7)
+    law = next(x for x in _laws(3, 8, 7) if isinstance(x, VelocityEstimatorLaw) and x.sign < 0)
+    f, g = law.formation, law.formation.graph
+    view = _view(law, rng)
+    s = rng.normal(0, 0.1, g.num_edges)
+    u, ds = law.rates_view(view, s)
+    d2, mu = f.d2_head, f.mismatch
+    for i in range(g.n):
+        want = -law.c1 * view.v[i]
+        for k, (t, h) in enumerate(g.edges):
+            if t == i:
+                zt = view.z_tail[k]
+                e_own = (zt @ zt - (d2[k] - mu[k]) - s[k]) * view.seen_tail[k]
+                want = want - law.c2 * zt * e_own
+            if h == i:
+                zh = view.z_head[k]
+                want = want + law.c2 * zh * ((zh @ zh - d2[k]) * view.seen_head[k])
+        np.testing.assert_allclose(u[i], want, rtol=1e-12, atol=1e-12)
+    for k, (t, _) in enumerate(g.edges):
+        assert ds[k] == pytest.approx(-view.z_tail[k] @ view.v[t], rel=1e-12, abs=1e-15)
+
+
+def test_a_subclass_that_changes_rates_only_has_no_view() -> None:
+    law = _laws(2, 5, 0)[0]
+
+    assert supports_view(law)
+    assert not supports_view(_Doubled(law.formation))
+
+
+# --- rotation: the gradient terms are equivariant, the motion terms are not -------------------------
+
+
+def test_heading_errors_keep_the_gradient_equilibrium_and_move_the_motion_one() -> None:
+    """At the desired shape each agent's rotated gradient vanishes (e = 0 in any frame), so the
+    gradient law's equilibrium is the same; the motion law's steady velocities A z, rotated per
+    agent, are no longer a rigid motion."""
+    law = next(x for x in _laws(3, 6, 1) if isinstance(x, GradientLaw))
+    f = replace(law.formation, mismatch=np.zeros(law.formation.graph.num_edges))
+    g = f.graph
+    rng = np.random.default_rng(3)
+    heading = rng.uniform(-0.1, 0.1, g.n)
+    R = rotation(heading, 3)
+
+    def rotated(p: FloatArray, v: FloatArray) -> View:
+        z = p[g.tails] - p[g.heads]
+        ones = np.ones(g.num_edges)
+        return View(np.einsum("kij,kj->ki", R[g.tails], z), np.einsum("kij,kj->ki", R[g.heads], z), v, ones, ones)
+
+    grad = GradientLaw(f, 2.0, 0.5)
+    u, _ = grad.rates_view(rotated(f.shape, np.zeros_like(f.shape)), np.zeros(0))
+    np.testing.assert_allclose(u, 0.0, atol=1e-12)
+    moving = MotionLaw(f, 2.0, 0.5, params=design_motion(f.shape, g, np.array([0, 0, 0.3]), np.array([0, 0, 0.3])))
+    v_true = moving.rates(f.shape, np.zeros_like(f.shape), np.zeros(0))[0] / moving.c1  # steady v = A z / c1
+    u_rot, _ = moving.rates_view(rotated(f.shape, v_true), np.zeros(0))
+    np.testing.assert_allclose(moving.rates(f.shape, v_true, np.zeros(0))[0], 0.0, atol=1e-12)
+    assert np.abs(u_rot).max() > 1e-3  # with the headings the same velocities are no longer steady
+
+
+# --- the network ---------------------------------------------------------------------------------
+
+
+def _network(sets: list[str], compiled: bool) -> tuple[Network, np.random.Generator]:
+    b = build(load(f"{NET}/dropout-30.yaml", ["expect=[]", *sets]))
+    assert b.links is not None
+    rng = np.random.default_rng(5)
+    return Network(b.links, b.formation.graph, b.p0, np.random.default_rng(11), compiled=compiled), rng
+
+
+def test_compiled_network_equals_the_numpy_network() -> None:
+    sets = ["sensing.latency={uniform: [0.0, 0.05]}", "sensing.dropout=0.4", "sensing.position_noise=0.01",
+            "sensing.velocity_noise=0.02", "sensing.range=2.3", "sensing.range_bias=[0.01, 0, -0.02, 0]",
+            "sensing.heading_error=[0.1, -0.05, 0, 0.2]", "sensing.rate=100", "sensing.clock.rate=250",
+            "sensing.clock.jitter=0.004", "sensing.clock.random_phase=true"]
+    ref, rng = _network(sets, compiled=False)
+    fast, _ = _network(sets, compiled=True)
+    p = ref.hist[0].copy()
+    for j in range(400):
+        p = p + rng.normal(0, 0.02, p.shape)
+        v = rng.normal(0, 0.1, p.shape)
+        a, b = ref.tick(j, p, v), fast.tick(j, p, v)
+        for x, y in ((a.z_tail, b.z_tail), (a.z_head, b.z_head), (a.v, b.v), (a.seen_tail, b.seen_tail)):
+            np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-14)
+        np.testing.assert_array_equal(ref.fired, fast.fired)
+    assert ref.summary() == fast.summary()
+    assert ref.summary()["lost_edges"]  # the range mattered
+    assert 0.0 < ref.summary()["delivered_fraction"] < 0.6  # at most the 60% the dropout lets through
+
+
+def test_latency_is_the_state_its_delay_ago_and_the_rate_holds_it() -> None:
+    """Agents moving at constant velocities: each link's measurement at tick j is z at tick
+    j - delay (the initial state before the start), refreshed every ``period`` ticks."""
+    net, _ = _network(["sensing.dropout=0", "sensing.latency=0.01", "sensing.rate=100"], compiled=True)
+    L = net.links
+    assert set(L.delay.tolist()) == {5} and set(L.period.tolist()) == {5}  # dt 0.002
+    p0 = net.hist[0].copy()
+    vel = np.random.default_rng(1).normal(0, 1, p0.shape)
+    g_t, g_h = net.link_tail, net.link_head
+    for j in range(40):
+        view = net.tick(j, p0 + vel * j, vel)
+        last = j - j % 5  # the latest measurement tick
+        src = max(last - 5, 0)
+        z = (p0 + vel * src)[g_t] - (p0 + vel * src)[g_h]
+        np.testing.assert_allclose(np.concatenate([view.z_tail, view.z_head]), z, atol=1e-12)
+    assert net.summary()["max_age"] == pytest.approx(0.018)
+
+
+def test_heading_rotates_what_an_agent_measures_and_keeps_the_distance() -> None:
+    net, _ = _network(["sensing.dropout=0", "sensing.heading_error=[0.3, 0, 0, 0]"], compiled=True)
+    p = net.hist[0]
+    view = net.tick(0, p, np.zeros_like(p))
+    z = p[net.tails] - p[net.heads]
+    by_1 = net.tails == 0
+    np.testing.assert_allclose(view.z_tail[~by_1], z[~by_1], atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(view.z_tail, axis=1), np.linalg.norm(z, axis=1), rtol=1e-12)
+    R = rotation(np.array([0.3]), 3)[0]
+    np.testing.assert_allclose(view.z_tail[by_1], z[by_1] @ R.T, atol=1e-12)
+
+
+def test_dropout_delivers_its_fraction() -> None:
+    """A binomial count: 1 - q within five standard deviations."""
+    net, rng = _network(["sensing.dropout=0.3"], compiled=True)
+    p = net.hist[0]
+    for j in range(2000):
+        net.tick(j, p, np.zeros_like(p))
+    count = net.summary()["measurements"]
+    assert count == 2000 * 2 * net.E
+    sd = np.sqrt(0.3 * 0.7 / count)
+    assert abs(net.summary()["delivered_fraction"] - 0.7) < 5 * sd  # type: ignore[operator]
+
+
+# --- runs ----------------------------------------------------------------------------------------
+
+
+def test_the_compiled_sampled_plant_equals_the_numpy_one() -> None:
+    ref = "vehicles/tetra-point-mass-estimator"
+    sets = ["plant=ideal", "expect=[]", "sim.duration=2", "sensing.latency=0.02", "sensing.dropout=0.2",
+            "sensing.heading_error=0.05", "sensing.clock.rate=250", "sensing.clock.random_phase=true"]
+    fast = plant_of(build(load(ref, sets)))
+    slow = plant_of(build(load(ref, sets)))
+    slow._law_args = None  # type: ignore[attr-defined]  # the per-step numpy path
+    slow.network.compiled = False  # type: ignore[attr-defined]
+    for step in range(50, 1001, 50):
+        fast.advance_to(step)
+        slow.advance_to(step)
+        for a, b in zip(fast.state(), slow.state(), strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+@dataclass(frozen=True, eq=False)
+class _Doubled(GradientLaw):
+    """A plugin law written against the old contract: ``rates`` only."""
+
+    def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        u, ds = super().rates(p, v, s)
+        return 2 * u, ds
+
+
+def test_a_law_without_a_view_runs_on_a_perfect_network_only() -> None:
+    testbed.register_law("doubled-gradient", lambda f, params, ctx: _Doubled(f, params.c1, params.c2), order=2)
+    try:
+        sets = ["guidance.law=doubled-gradient", "expect=[]"]
+        build(load(f"{NET}/sensor-5hz.yaml", [*sets, "sensing.rate=null"]))  # a perfect network: fine
+        with pytest.raises(InputError, match="no per-agent form"):
+            build(load(f"{NET}/sensor-5hz.yaml", sets))
+    finally:
+        LAWS.remove("doubled-gradient")
+
+
+def test_vehicles_act_on_their_views(tmp_path: Path) -> None:
+    """Quadrotors under a 5 Hz sensor: the summary's network block and the recorded measurements."""
+    res = run("vehicles/tetra-point-mass-estimator", overrides=["sim.duration=3", "expect=[]", "sensing.rate=5"])
+    net = res.summary["network"]
+    assert net["max_age"] == pytest.approx(0.19, abs=1e-9)  # the guidance period 0.01 s: ages 0 ... 0.19 s
+    seen = res.samples.extras["sensed_seen"]  # type: ignore[union-attr]
+    assert seen.shape[1] == 3 and seen[-1].all()
