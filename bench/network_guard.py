@@ -47,8 +47,9 @@ def strip(summary: dict[str, Any]) -> dict[str, Any]:
 
 def samples(rrd: Path) -> dict[str, Any]:
     """Every temporal component of the recording: (entity, component) -> (times, values)."""
-    import numpy as np  # noqa: PLC0415 - only for compare
-    from testbed.output.recording.reader import flat, read_recording  # noqa: PLC0415
+    import numpy as np
+
+    from testbed.output.recording.reader import flat, read_recording
 
     rec = read_recording(rrd)
     out: dict[str, Any] = {}
@@ -62,7 +63,7 @@ def samples(rrd: Path) -> dict[str, Any]:
 
 
 def compare(before: Path, after: Path) -> int:
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     bad = 0
     names = sorted(d.name for d in before.iterdir() if d.is_dir())

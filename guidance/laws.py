@@ -31,6 +31,7 @@ from guidance.motion import (
 from guidance.views import MotionParts, View, motion_parts, motion_term, per_sample
 from guidance.views import matrix_op as _matrix_op
 
+
 @dataclass(frozen=True, eq=False)
 class Formation:
     """A desired shape on a sensing graph, with per-edge mismatches.

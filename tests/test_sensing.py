@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 import testbed
-
 from guidance.graph import FloatArray
 from guidance.laws import GradientLaw, MotionLaw, VelocityEstimatorLaw, supports_view
 from guidance.motion import design_motion
@@ -198,7 +197,7 @@ def test_heading_rotates_what_an_agent_measures_and_keeps_the_distance() -> None
 
 def test_dropout_delivers_its_fraction() -> None:
     """A binomial count: 1 - q within five standard deviations."""
-    net, rng = _network(["sensing.dropout=0.3"], compiled=True)
+    net, _ = _network(["sensing.dropout=0.3"], compiled=True)
     p = net.hist[0]
     for j in range(2000):
         net.tick(j, p, np.zeros_like(p))

@@ -12,7 +12,6 @@ from testbed.config.schema import Scenario
 from testbed.errors import InputError, InputErrors
 from testbed.metrics.skeleton import FREE, check_metric, ideal_plant_blocks, summary_skeleton
 
-
 # the summary's ``network`` block under an imperfect network (testbed.sensing.network.Network.summary)
 NETWORK_BLOCK: dict[str, Any] = {"delivered_fraction": 1.0, "mean_age": 0.0, "max_age": 0.0, "measurements": 0,
                                  "lost_edges": FREE, "out_of_range_at_end": 0}

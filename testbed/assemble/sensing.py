@@ -11,6 +11,7 @@ from testbed.config.timing import rates
 from testbed.errors import InputError
 from testbed.sensing.links import Links, is_perfect, resolve, sensing_rng
 
+
 def imperfect(scn: Scenario) -> bool:
     return not is_perfect(scn.sensing)
 

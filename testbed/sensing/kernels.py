@@ -91,7 +91,7 @@ if HAVE_NUMBA:
             if fired[i]:
                 step = clock_period[i]
                 if jitter > 0:
-                    step += int(math.floor(jt[i] * (2 * jitter + 1))) - jitter
+                    step += math.floor(jt[i] * (2 * jitter + 1)) - jitter
                 if step < 1:
                     step = 1
                 next_tick[i] = j + step

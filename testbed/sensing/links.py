@@ -171,10 +171,10 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
         if o.range is not None:
             rng_range[rows] = o.range
 
-    for a, o in sorted(spec.agents.items()):
-        apply(o, measurer == a - 1, f"sensing.agents.{a}")
-    for name, o in sorted(spec.edges.items()):
-        apply(o, edge == names.index(name), f"sensing.edges.{name}")
+    for a, agent in sorted(spec.agents.items()):
+        apply(agent, measurer == a - 1, f"sensing.agents.{a}")
+    for name, link in sorted(spec.edges.items()):
+        apply(link, edge == names.index(name), f"sensing.edges.{name}")
     vel_noise = np.full(n, spec.velocity_noise)
     bias = _per_agent(spec.range_bias, n, "sensing.range_bias")
     heading = _per_agent(spec.heading_error, n, "sensing.heading_error")
@@ -199,4 +199,4 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
     return Links(tick=tick, measurer=measurer, edge=edge, period=period,
                  delay=np.rint(latency / tick).astype(np.int64), dropout=dropout, noise=noise, range=rng_range,
                  velocity_noise=vel_noise, bias=bias, heading=heading, clock_period=clock_period, phase=phase,
-                 jitter=int(round(c.jitter / tick)), record_agent=spec.record_agent - 1)
+                 jitter=round(c.jitter / tick), record_agent=spec.record_agent - 1)
