@@ -9,6 +9,7 @@ from typing import Any
 
 from testbed.assemble.build import build
 from testbed.assemble.built import Built
+from testbed.assemble.expectations import NETWORK_BLOCK
 from testbed.config.load import validate
 from testbed.config.paths import parse_path
 from testbed.config.yaml_io import read_yaml
@@ -70,6 +71,8 @@ def _check_metrics(sweep: Sweep, run: RunSpec, built: Built) -> None:
     scn = built.scenario
     if scn.plant == "ideal":
         blocks: dict[str, Any] | None = ideal_plant_blocks()
+        if built.links is not None:
+            blocks["network"] = NETWORK_BLOCK
     else:
         blocks = None  # a vehicle plant's blocks are its own: any name goes
     skeleton = summary_skeleton(scn, built.formation, built.law, built.p0, built.v0, built.analysis, built.file,
