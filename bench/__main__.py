@@ -15,11 +15,11 @@ from rich.table import Table
 def main() -> None:
     parser = argparse.ArgumentParser(prog="python -m bench")
     parser.add_argument("--quick", action="store_true", help="a short version (a few minutes)")
-    parser.add_argument("--only", choices=["ideal", "closed-loop", "free-bodies", "rotorpy", "recording"],
+    parser.add_argument("--only", choices=["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network"],
                         action="append")
     parser.add_argument("--out", default=str(Path(__file__).with_name("results.json")))
     args = parser.parse_args()
-    only = set(args.only or ["ideal", "closed-loop", "free-bodies", "rotorpy", "recording"])
+    only = set(args.only or ["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network"])
     results: dict[str, Any] = {"machine": {"python": platform.python_version(), "processor": platform.machine()},
                                "quick": args.quick}
     console = Console()
@@ -39,7 +39,8 @@ def main() -> None:
                       f"{r['ideal_vs_naive'][n]:.1f}x", f"{r['ideal_ns_per_agent_step'][n]:.0f}")
         console.print(t)
     for name, module in (("closed-loop", "bench.closed_loop"), ("free-bodies", "bench.free_bodies"),
-                         ("rotorpy", "bench.rotorpy_peer"), ("recording", "bench.recording")):
+                         ("rotorpy", "bench.rotorpy_peer"), ("recording", "bench.recording"),
+                         ("network", "bench.network")):
         if name not in only:
             continue
         try:
