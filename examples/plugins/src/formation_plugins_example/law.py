@@ -14,6 +14,7 @@ from pydantic import Field
 
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Formation
+from guidance.views import View
 from testbed import InputError, LawContext, LawParams
 from testbed.fields import PositiveFloat
 
@@ -60,9 +61,22 @@ class SaturatedGradientLaw:
         e = squared_errors(z, f.d2_head)
         # the tail prescribes d² - mu, so its own error is e + mu; the head's is e
         shape = self.c2 * (self._S1 @ (z * (e + f.mismatch)[:, None]) + self._S2 @ (z * e[:, None]))
+        return -self.c1 * v - self._saturate(shape), s[:0]
+
+    def rates_view(self, view: View, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The same law from each agent's own measurements (an imperfect network, docs/sensing.md):
+        each end's error from the z it measured, zero on an edge lost to it."""
+        f = self.formation
+        zt, zh = view.z_tail, view.z_head
+        e_t = (np.einsum("ij,ij->i", zt, zt) - f.d2_head + f.mismatch) * view.seen_tail
+        e_h = (np.einsum("ij,ij->i", zh, zh) - f.d2_head) * view.seen_head
+        shape = self.c2 * (self._S1 @ (zt * e_t[:, None]) + self._S2 @ (zh * e_h[:, None]))
+        return -self.c1 * view.v - self._saturate(shape), s[:0]
+
+    def _saturate(self, shape: FloatArray) -> FloatArray:
         norm = np.linalg.norm(shape, axis=1, keepdims=True)
-        scale = np.minimum(1.0, self.max_accel / np.maximum(norm, 1e-300))
-        return -self.c1 * v - shape * scale, s[:0]
+        out: FloatArray = shape * np.minimum(1.0, self.max_accel / np.maximum(norm, 1e-300))
+        return out
 
     def lyapunov(self, p: FloatArray, v: FloatArray, s: FloatArray) -> float:
         return float("nan")
