@@ -1,10 +1,11 @@
 name: latency-near-margin
 description: >-
   A uniform latency of 0.1 s on every relative-position measurement, about 80% of the delay margin
-  of this tetrahedron (side 2 m, c1 = 2, c2 = 0.5, gradient law; the margin measured by
-  sweeps/latency-margin is between 0.12 and 0.13 s). Each agent damps with its own, undelayed
-  velocity: the formation still converges, but it rings and takes about twice as long as on a
-  perfect network; a few hundredths of a second more and it diverges.
+  of this tetrahedron (side 2 m, c1 = 2, c2 = 0.5, gradient law; sweeps/latency-margin measures
+  the margin at about 0.12 s). Each agent damps with its own, undelayed velocity: the formation
+  still converges, but it rings and takes about 12 s to reach 1% against 4 s on a perfect
+  network; a few hundredths of
+  a second more and it no longer settles.
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 2.0}}

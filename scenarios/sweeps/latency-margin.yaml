@@ -6,8 +6,10 @@ description: >-
   0.002 s ticks) and on rigid-body quadrotors (geometric tracking and guidance at 500 Hz, the same
   0.002 s tick). Each agent's own velocity is undelayed. Latencies 0.08-0.16 s, two initial
   conditions each, 60 s per run. Stable: every speed below 1 mm/s at the end (an unstable run
-  rings up or diverges). The measured margin is the largest stable latency of each plant: see
-  results.csv (success against sensing.latency, per plant).
+  rings up or diverges). Measured (44 runs, about 6 minutes on 2 cores): the ideal plant comes to
+  rest from both initial conditions up to 0.115 s, from one of two at 0.12 s (the decay is very
+  slow there) and from neither at 0.125 s or more; quadrotors up to 0.105 s and from neither at
+  0.11 s or more (the tracking lag takes about 10 ms off the margin).
 base: ../network/latency-near-margin.yaml
 vary:
   plant: [ideal, {vehicle: quadrotor, tracker: geometric}]
