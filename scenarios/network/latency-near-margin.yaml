@@ -4,8 +4,7 @@ description: >-
   of this tetrahedron (side 2 m, c1 = 2, c2 = 0.5, gradient law; sweeps/latency-margin measures
   the margin at about 0.12 s). Each agent damps with its own, undelayed velocity: the formation
   still converges, but it rings and takes about 12 s to reach 1% against 4 s on a perfect
-  network; a few hundredths of
-  a second more and it no longer settles.
+  network; a few hundredths of a second more and it no longer settles.
 dimension: 3
 formation:
   shape: {tetrahedron: {side: 2.0}}

@@ -12,13 +12,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+import numpy as np
+
+from testbed.plants.ideal.kernels import HAVE_NUMBA, rates_view_kernel, trace_observe
 
 if HAVE_NUMBA:
     import numba
-    import numpy as np
-
-    from testbed.plants.ideal.kernels import rates_view_kernel, trace_observe
 
     @numba.njit(cache=True)
     def _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas,  # type: ignore[no-untyped-def]
@@ -150,3 +149,9 @@ if HAVE_NUMBA:
 
     net_tick_kernel: Callable[..., None] = _net_tick
     sampled_steps_kernel: Callable[..., None] = _sampled_steps
+else:  # pragma: no cover - exercised only without the dependency
+
+    def _needs_numba(*args: object) -> None:
+        raise RuntimeError("the compiled network needs numba")
+
+    net_tick_kernel = sampled_steps_kernel = _needs_numba

@@ -22,10 +22,8 @@ import numpy as np
 from guidance.graph import FloatArray, Graph
 from guidance.views import View
 from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.sensing.kernels import net_tick_kernel, sampled_steps_kernel
 from testbed.sensing.links import Links
-
-if HAVE_NUMBA:
-    from testbed.sensing.kernels import net_tick_kernel, sampled_steps_kernel
 
 EVENTS_CAP = 4096  # range events kept per kernel call before they are read out
 

@@ -70,9 +70,10 @@ def _short(p: Path) -> str:
 def _check_metrics(sweep: Sweep, run: RunSpec, built: Built) -> None:
     scn = built.scenario
     if scn.plant == "ideal":
-        blocks: dict[str, Any] | None = ideal_plant_blocks()
+        ideal = ideal_plant_blocks()
         if built.links is not None:
-            blocks["network"] = NETWORK_BLOCK
+            ideal["network"] = NETWORK_BLOCK
+        blocks: dict[str, Any] | None = ideal
     else:
         blocks = None  # a vehicle plant's blocks are its own: any name goes
     skeleton = summary_skeleton(scn, built.formation, built.law, built.p0, built.v0, built.analysis, built.file,

@@ -321,6 +321,12 @@ if HAVE_NUMBA:
     trace_observe: Callable[..., None] = _observe
     rates_view_kernel: Callable[..., None] = _rates_view
     rates_samples_kernel: Callable[..., None] = _rates_samples
+else:  # pragma: no cover - exercised only without the dependency
+
+    def _needs_numba(*args: Any) -> None:
+        raise RuntimeError("the compiled kernels need numba")
+
+    rates_kernel = rates_view_kernel = trace_observe = rates_samples_kernel = _needs_numba
 
 
 @dataclass(frozen=True, eq=False)
