@@ -69,6 +69,10 @@ def compare(before: Path, after: Path) -> int:
     names = sorted(d.name for d in before.iterdir() if d.is_dir())
     for name in names:
         a, b = before / name, after / name
+        if not (b / "recording.rrd").exists():
+            print(f"{name}: MISSING after")
+            bad += 1
+            continue
         sa = strip(json.loads((a / "summary.json").read_text()))
         sb = strip(json.loads((b / "summary.json").read_text())) if (b / "summary.json").exists() else None
         same_summary = sa == sb
