@@ -15,6 +15,7 @@ from pydantic import Field, field_validator, model_validator
 
 from testbed.config.own_state import OwnStateSpec
 from testbed.config.paths import parse_path
+from testbed.config.sensing import SensingSpec
 from testbed.fields import (
     Finite,
     NonNegFloat,
@@ -323,8 +324,10 @@ class Scenario(StrictModel):
     )
     tracking: TrackingSpec = Field(default_factory=lambda: TrackingSpec(),
                                    description="vehicles: the tracking controllers' rate and options")
-    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec(),
-                                description="vehicles: what the guidance measures")
+    sensors: SensorSpec = Field(default_factory=lambda: SensorSpec(), description="the earlier spelling of "
+                                "sensing's noise and range bias (vehicle plants; noise on absolute positions)")
+    sensing: SensingSpec = Field(default_factory=lambda: SensingSpec(),
+                                 description="per-link sensing and the agents' clocks (default: a perfect network)")
     wind: WindSpec = Field(default_factory=WindSpec, description="vehicles: steady wind and gusts")
     world: WorldSpec = Field(default_factory=lambda: WorldSpec(), description="vehicles: the MuJoCo world's options")
     sim: SimSpec = Field(description="duration, step and integrator")

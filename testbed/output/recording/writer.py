@@ -88,6 +88,7 @@ from testbed.output.recording.layout import (
     default_blueprint,
     recording_id,
 )
+from testbed.output.recording.sensing import add_sensing, log_sensing_style
 from testbed.output.recording.styles import Look, log_extra_style, log_static
 
 # Chunks leave the batcher only at the explicit flushes below, never on a timer or a size: the
@@ -138,6 +139,7 @@ class Recorder:
         self.t_first: float | None = None
         self.t_last: float | None = None
         self._extras_styled: set[str] = set()
+        self.sensed_agent = built.scenario.sensing.record_agent - 1
         self._trail_last: dict[str, np.ndarray] = {}
         self._p_last: np.ndarray | None = None
         self._v_last: np.ndarray | None = None
@@ -212,6 +214,8 @@ class Recorder:
         for key in new:  # one blocking flush per key: the same order of style chunks in every file
             self._extras_styled.add(key)
             log_extra_style(self.rec, self.look, key)
+            if key == "sensed_neighbours":
+                log_sensing_style(self.rec)
             self.rec.flush()
         out = Batches(t)
 
@@ -280,6 +284,7 @@ class Recorder:
                 out.scalars(ok, "energy/V", V[ok])
                 self._track("energy", t[ok], V[ok])
             self._add_world_extras(out, block, P, index)
+            add_sensing(out, block, P, self.sensed_agent)
         out.send(self.rec)
         if self.samples == K:  # the first block: the constant references start here
             self._send_references(self.t_first)

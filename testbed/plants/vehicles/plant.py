@@ -24,12 +24,13 @@ from guidance.laws import Law
 from testbed.config.schema import Scenario
 from testbed.metrics.state import state_block
 from testbed.metrics.trace import ErrorTrace
-from testbed.plants.ideal.kernels import ErrorObserver, fast_rates
+from testbed.plants.ideal.kernels import ErrorObserver, ViewRates, fast_rates
 from testbed.plants.ideal.plant import IdealPlant
 from testbed.plants.vehicles.fleet import Fleet, Group
 from testbed.plants.vehicles.own_state import GroupEstimator
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
 from testbed.plants.vehicles.world import build_world
+from testbed.sensing.network import Network
 from tracking.base import RigidBodyState
 from tracking.rotations import yaw_quat
 
@@ -40,7 +41,7 @@ class VehiclePlant:
     """A MuJoCo fleet under the scenario's guidance and trackers (see the module docstring)."""
 
     def __init__(self, scn: Scenario, law: Law, p0: FloatArray, v0: FloatArray, fleet: Fleet,
-                 rng: np.random.Generator):
+                 rng: np.random.Generator, network: Network | None = None):
         self.scenario, self.fleet = scn, fleet
         self.law = law
         self.dt = scn.sim.dt
@@ -77,6 +78,10 @@ class VehiclePlant:
         self.law_rates = fast_rates(self.law) if scn.tracking.backend == "auto" else self.law.rates
         self.noise_rng = rng
         self.sensors = scn.sensors
+        self.network = network  # None: a perfect network (the law sees the measured truth)
+        self.view_rates = None if network is None else ViewRates.of(self.law)
+        self._ds_held = np.zeros(self.s.shape[0])
+        self._tails = np.asarray(formation.graph.tails)
         self.gusts = [(g.start, g.start + g.duration, np.asarray(g.velocity, float)) for g in scn.wind.gusts]
         self._wind_now = self.wind.copy()
         # zero-order-held commands and measurements
@@ -192,6 +197,9 @@ class VehiclePlant:
     def _guidance_tick(self) -> None:
         p, v = self.p_true, self.v_true
         self._observe(p, self.steps)
+        if self.network is not None:
+            self._network_tick()
+            return
         sens = self.sensors
         if sens.position_noise > 0:
             p = p + self.noise_rng.normal(0.0, sens.position_noise, p.shape)
@@ -200,11 +208,33 @@ class VehiclePlant:
         with np.errstate(all="ignore"):
             u, ds = self.law_rates(p, v, self.s)
             self.s = self.s + (self.k_guid * self.dt) * ds
+        self._set_command(u)
+
+    def _set_command(self, u: np.ndarray) -> None:
+        """The new guidance output (n, m); a first-order law's feed-forward is the desired
+        velocity's rate over the last guidance period (zero at the first tick; an agent that
+        holds its command on the network feeds nothing forward)."""
         if self.law.order == 1 and self._feedforward:
-            # the desired velocity's rate over the last guidance period (zero at the first tick)
             self._accel_ff = (u - self.command) / (self.k_guid * self.dt) if self._guided else np.zeros_like(u)
         self._guided = True
         self.command = u
+
+    def _network_tick(self) -> None:
+        """Each agent whose clock fires acts on its own view; the others hold their commands."""
+        assert self.network is not None and self.view_rates is not None
+        view = self.network.tick(self.steps // self.k_guid, self.p_true, self.v_true)
+        fired = self.network.fired
+        if fired.any():
+            with np.errstate(all="ignore"):
+                u, ds = self.view_rates(view, self.s)
+            command = self.command.copy()  # a new array: the compiled ticks' bound command is replaced, not edited
+            command[fired] = u[fired]
+            self._set_command(command)
+            if ds.shape[0]:
+                own = fired[self._tails]
+                self._ds_held[own] = ds[own]
+        if self.s.shape[0]:
+            self.s = self.s + (self.k_guid * self.dt) * self._ds_held
 
     def _update_wind(self) -> None:
         t = self.steps * self.dt
@@ -303,7 +333,9 @@ class VehiclePlant:
         return self.p_true, self.v_true, self.s
 
     def extras(self) -> dict[str, FloatArray]:
+        sensed = {} if self.network is None else self.network.recorded(self.p_true)
         return {
+            **sensed,
             "accel_desired": self.accel_desired,
             "accel_tracked": self.a_meas,
             "ideal_p": self.twin.p,
@@ -339,6 +371,7 @@ class VehiclePlant:
                           "agents": (g.agents + 1).tolist()} for g in self.groups],
             "mujoco_warnings": self.world.warnings(),
             **self._own_state_summary(),
+            **({} if self.network is None else {"network": self.network.summary()}),
         }
 
     def _own_state_summary(self) -> dict[str, object]:
