@@ -75,7 +75,10 @@ def largest_gradient_eigenvalue(shape: FloatArray, graph: Graph) -> float:
     if R.size <= 250_000:
         return float(np.linalg.eigvalsh(2.0 * R @ R.T)[-1])
     Rs = scipy.sparse.csr_array(R)
-    val = scipy.sparse.linalg.eigsh(2.0 * (Rs @ Rs.T), k=1, which="LA", return_eigenvectors=False)
+    K = 2.0 * (Rs @ Rs.T)
+    # a fixed start vector: ARPACK's default is random, which moves the last digits from run to run
+    v0 = np.linspace(1.0, 2.0, K.shape[0])
+    val = scipy.sparse.linalg.eigsh(K, k=1, which="LA", v0=v0, return_eigenvectors=False)
     return float(val[0])
 
 

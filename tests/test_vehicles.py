@@ -73,7 +73,7 @@ def test_rates_must_be_whole_numbers_of_steps(overrides: list[str], field: str, 
     err = input_error(PM, *overrides)
     assert err.field == field
     assert words in err.message
-    assert err.line is not None  # located in the file (the field exists there)
+    assert err.file == "--set" and err.line is None  # the value came from --set, not from a line of the file
     args = ["validate", PM]
     for o in overrides:
         args += ["--set", o]

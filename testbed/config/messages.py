@@ -50,9 +50,11 @@ def is_branch_tag(part: Any) -> bool:
 def line_of(lines: Lines, loc: Iterable[str | int]) -> int | None:
     """The line of ``loc`` or of its nearest enclosing key that the file has."""
     loc = tuple(loc)
-    keys = tuple(str(p) if isinstance(p, int) else p for p in loc)  # an integer mapping key (agents: {3: ...})
+    # an integer mapping key (agents: {3: ...}) may be held as a number or as its text
+    keys = tuple(str(p) if isinstance(p, int) else p for p in loc)
+    ints = tuple(int(p) if isinstance(p, str) and p.isdigit() else p for p in loc)
     for cut in range(len(loc), -1, -1):
-        for path in (loc[:cut], keys[:cut]):
+        for path in (loc[:cut], keys[:cut], ints[:cut]):
             if path in lines:
                 return lines[path]
     return None

@@ -41,7 +41,7 @@ class LinkOverride(StrictModel):
                                                           "ticks [Hz]")
     latency: Latency | None = Field(None, description="age of a measurement when it arrives [s]")
     dropout: Probability | None = Field(None, description="probability that a measurement is lost (the last one "
-                                                          "is held)")
+                                                          "is held) [probability, 0 <= p < 1]")
     position_noise: NonNegFloat | None = Field(None, description="std of each relative-position coordinate [m]")
     range: RangeValue | None = Field(None, description="sensing range: a farther edge is lost [m]")
 
@@ -76,7 +76,7 @@ class SensingSpec(StrictModel):
     latency: Latency = Field(0.0, description="age of a measurement when it arrives [s]; or {uniform: [lo, hi]} "
                                               "drawn per link")
     dropout: Probability = Field(0.0, description="probability that a measurement is lost (the last one is held, "
-                                                  "its age known)")
+                                                  "its age known) [probability, 0 <= p < 1]")
     position_noise: NonNegFloat = Field(0.0, description="std of each measured relative-position coordinate [m]")
     velocity_noise: NonNegFloat = Field(0.0, description="std of each agent's own velocity coordinates [m/s]")
     range_bias: Finite | list[Finite] | None = Field(
@@ -85,7 +85,8 @@ class SensingSpec(StrictModel):
         0.0, description="each agent's compass bias (one for all or one per agent): it sees its neighbours "
                          "rotated by this about +z [rad]")
     range: RangeValue = Field(float("inf"), description="sensing range: an edge farther than this is lost [m]")
-    clock: ClockSpec = Field(default_factory=lambda: ClockSpec())
+    clock: ClockSpec = Field(default_factory=lambda: ClockSpec(),
+                             description="asynchronous agents: each agent's guidance clock (rate, phase, jitter)")
     agents: dict[int, AgentOverride] = Field(default_factory=dict, description="per-agent overrides (from 1)")
     edges: dict[str, LinkOverride] = Field(default_factory=dict, description='per-edge overrides, "i-j"')
     record_agent: Annotated[int, Field(ge=1)] = Field(1, description="the agent whose measurements are recorded")
