@@ -227,7 +227,8 @@ class TrackingSpec(StrictModel):
     rate: PositiveFloat | None = Field(None, description="tracking rate, a whole number of physics steps [Hz] "
                                                          "(default: every physics step)")
     velocity_gain: PositiveFloat = Field(
-        2.0, description="first-order guidance: the velocity loop's a = k (v_des - v) [+ a_ff] [1/s]"
+        2.0, description="first-order guidance: the velocity loop's a = k (v_des - v) [+ a_ff] [1/s]; "
+                         "rule: k = c1 of the second-order law it is compared with"
     )
     velocity_feedforward: bool = Field(
         True, description="first-order guidance: add a_ff = (v_des[k] - v_des[k-1]) / guidance period to the "
