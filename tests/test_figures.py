@@ -8,8 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from testbed.config.describe import field_unit
+from testbed.config.schema import Scenario
 from testbed.studies.expand import load_sweep
-from testbed.studies.figure import figure_axes
+from testbed.studies.figure import axis_label, figure_axes
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -69,3 +71,16 @@ def test_trajectories_show_the_shape_along_the_path_and_every_axis_has_a_unit(tm
             labels = [ax.get_xlabel(), ax.get_ylabel(), *([ax.get_zlabel()] if hasattr(ax, "get_zlabel") else [])]
             assert all("[" in lab for lab in labels if lab), (name, labels)
             assert len(ax.get_xticks()) <= 8, name
+
+
+def test_sweep_axes_carry_the_schema_units_of_the_swept_fields() -> None:
+    assert field_unit(Scenario, "guidance.rate") == "Hz"
+    assert field_unit(Scenario, "sensing.latency") == "s"  # its first bracket, not the {uniform: [lo, hi]} form
+    assert field_unit(Scenario, "guidance.c1") == "1/s"  # found through the guidance union's branches
+    assert field_unit(Scenario, "no.such.field") is None
+    assert axis_label("guidance.rate") == "guidance.rate [Hz]"
+    assert axis_label("initial.seed") == "initial.seed"  # a count: no unit stated
+    for name in ("mismatch-region", "quadrotor-guidance-rate", "latency-margin"):
+        sweep = load_sweep(REPO / "scenarios" / "sweeps" / f"{name}.yaml")
+        x, _ = figure_axes(sweep)
+        assert x in sweep.factors or "[" in axis_label(x), (name, x)  # a factor is a pure number

@@ -7,6 +7,7 @@ that one of pydantic's location tags names.
 
 from __future__ import annotations
 
+import re
 import types
 import typing
 from collections.abc import Iterable
@@ -197,3 +198,30 @@ def model_of(annotation: Any) -> Any:
 
 def field_info(model: type[BaseModel], name: str) -> FieldInfo | None:
     return model.model_fields.get(name)
+
+
+def models_in(annotation: Any) -> list[type[BaseModel]]:
+    """Every model class inside an annotation (through unions, lists, dicts and Annotated)."""
+    if is_model(annotation):
+        return [annotation]
+    found: list[type[BaseModel]] = []
+    for arg in getattr(annotation, "__args__", ()) or ():
+        found.extend(m for m in models_in(arg) if m not in found)
+    return found
+
+
+def field_unit(model: type[BaseModel], path: str) -> str | None:
+    """The unit of the field at a dotted ``path`` of ``model`` (``guidance.rate`` -> ``Hz``): the
+    first ``[...]`` of its description up to a comma, searched through every branch of a union; None if the path
+    is not a field or its description states no unit."""
+    candidates = [model]
+    info: FieldInfo | None = None
+    for part in path.split("."):
+        if part.isdigit():
+            continue  # an index into a list: the element's fields follow
+        info = next((m.model_fields[part] for m in candidates if part in m.model_fields), None)
+        if info is None:
+            return None
+        candidates = models_in(info.annotation)
+    units = re.findall(r"\[([^\]]+)\]", (info.description or "") if info is not None else "")
+    return units[0].split(",")[0].strip() if units else None

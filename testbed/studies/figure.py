@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from testbed.config.schema import Expectation
+from testbed.config.describe import field_unit
+from testbed.config.schema import Expectation, Scenario
 from testbed.files import atomic_path
 from testbed.studies.expand import Sweep, format_value
 from testbed.studies.spec import LogUniformDraw, UniformDraw, figure_metrics, parse_metric
@@ -218,7 +219,7 @@ def _curve(ax: Any, axis: Axis, table: Sequence[Mapping[str, Any]], metric: str,
             ax.legend(loc="best")
         ax.set_ylabel(short_metric(metric))
         ax.set_title(metric, fontsize=8)
-    ax.set_xlabel(axis.key)
+    ax.set_xlabel(axis_label(axis.key))
     if axis.log:
         ax.set_xscale("log")
     if not axis.numeric:
@@ -285,10 +286,17 @@ def _heatmap(fig: Any, ax: Any, xaxis: Axis, yaxis: Axis, table: Sequence[Mappin
         step = max(1, len(axis.labels) // 12)
         ticks = list(range(0, len(axis.labels), step))
         setter(ticks, [axis.labels[i] for i in ticks])
-    ax.set_xlabel(xaxis.key)
-    ax.set_ylabel(yaxis.key)
+    ax.set_xlabel(axis_label(xaxis.key))
+    ax.set_ylabel(axis_label(yaxis.key))
     ax.grid(False)
     ax.set_title("success rate" if metric == "success" else metric)
+
+
+def axis_label(key: str) -> str:
+    """A swept field with its unit from the schema (``guidance.rate [Hz]``); factors and paths
+    without a stated unit stay bare."""
+    unit = field_unit(Scenario, key)
+    return f"{key} [{unit}]" if unit else key
 
 
 def short_metric(m: str) -> str:
