@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from guidance import shapes
-from guidance.laws import Formation, GainEstimatorLaw, MotionLaw, VelocityEstimatorLaw
+from guidance.laws import Formation, GainEstimatorLaw, GradientLaw, MotionLaw, VelocityEstimatorLaw
 from guidance.motion import MotionParameters
 from testbed.plants.ideal.plant import IdealPlant
 
@@ -61,3 +61,23 @@ def test_semi_implicit_is_first_order_and_carries_the_estimator_state() -> None:
     errs = [np.abs(_final(law, p0, v0, "semi-implicit", dt, 1.0) - ref).max() for dt in (2e-3, 1e-3)]
     assert errs[0] / errs[1] == pytest.approx(2, rel=0.2)
     assert np.abs(ref[-9:]).max() > 0  # the estimates moved
+
+
+def test_state_after_is_one_step_of_the_integrator_on_copies() -> None:
+    """IdealPlant.state_after(h): the state h past the current one without moving the plant (the
+    vehicle twin's last sample off its step grid), equal to a plant stepped at h."""
+    sh = shapes.tetrahedron(2)
+    f = Formation(sh.graph, sh.points, np.zeros(6))
+    rng = np.random.default_rng(3)
+    p0 = sh.points + 0.1 * rng.standard_normal(sh.points.shape)
+    v0 = 0.1 * rng.standard_normal(sh.points.shape)
+    for backend in ("auto", "numpy"):
+        a = IdealPlant(GradientLaw(f, c2=1.0), p0, v0, 0.002, "rk4", 1.0, backend=backend)
+        a.advance_to(10)
+        before = a.p.copy()
+        p, _, _ = a.state_after(0.001)
+        np.testing.assert_array_equal(a.p, before)  # the plant did not move
+        b = IdealPlant(GradientLaw(f, c2=1.0), p0, v0, 0.001, "rk4", 1.0, backend=backend)
+        b.advance_to(21)
+        assert np.abs(p - b.p).max() < 1e-9  # RK4 at 2 ms then 1 ms against 1 ms throughout
+        assert np.abs(p - before).max() > 1e-6  # it did advance

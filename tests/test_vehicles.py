@@ -150,17 +150,20 @@ def test_guidance_measures_through_the_noisy_sensors() -> None:
 
 
 @pytest.mark.parametrize(
-    ("ref", "extra"),
+    ("ref", "extra", "twin_dt"),
     [
-        (PM, []),
-        (PM, ["sensors.range_bias=[0.02, -0.01, 0.0, 0.01]", "sensors.position_noise=0.01"]),
-        ("vehicles/tetra-quadrotor-motion", []),
+        (PM, [], []),
+        (PM, ["sensors.range_bias=[0.02, -0.01, 0.0, 0.01]", "sensors.position_noise=0.01"], []),
+        ("vehicles/tetra-quadrotor-motion", [], []),
+        # physics at 1 ms, tracking at 500 Hz: the twin steps once per tracking period (2 ms)
+        (PM, ["sim.dt=0.001", "tracking.rate=500", "guidance.rate=100"], ["sim.dt=0.002"]),
     ],
 )
-def test_ideal_twin_is_the_ideal_plant(ref: str, extra: list[str], tmp_path: Path) -> None:
-    """The twin (exact double integrators, same law, no sensor noise) ends where ``plant: ideal`` does."""
+def test_ideal_twin_is_the_ideal_plant(ref: str, extra: list[str], twin_dt: list[str], tmp_path: Path) -> None:
+    """The twin (exact double integrators, same law, no sensor noise, one RK4 step per tracking
+    period) ends where ``plant: ideal`` at that step does."""
     vehicles = run(ref, tmp_path, "sim.duration=1.5", *extra, out="vehicles")
-    ideal = run(ref, tmp_path, "sim.duration=1.5", "plant=ideal", "sim.integrator=rk4", *extra, out="ideal")
+    ideal = run(ref, tmp_path, "sim.duration=1.5", "plant=ideal", "sim.integrator=rk4", *extra, *twin_dt, out="ideal")
     assert ideal["plant"] == "ideal" and vehicles["plant"] != "ideal"
     twin, final = vehicles["ideal"], ideal["final"]
     assert twin["time"] == final["time"] == pytest.approx(1.5)

@@ -90,6 +90,24 @@ class IdealPlant:
     def state(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         return self.p, self.v, self.s
 
+    def state_after(self, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The state (p, v, s) ``dt`` seconds past the current one (0 <= dt, less than a step): one
+        step of the fixed-step integrator on copies, observed nowhere; the plant does not move."""
+        p, v, s = self.p.copy(), self.v.copy(), self.s.copy()
+        if dt <= 0.0:
+            return p, v, s
+        if self._adaptive is not None:
+            raise ValueError("state_after needs a fixed-step integrator")
+        if self._step_kernel is not None:
+            assert self.kernel is not None
+            scratch = self.trace.buf.copy()  # the kernel observes into it; the plant's trace is untouched
+            self._step_kernel(p, v, s, dt, 1, self.steps, scratch, *self.kernel.args)
+        elif self.integrator == "rk4":
+            rk4_steps(self.law, p, v, s, dt, 1)
+        else:
+            semi_implicit_steps(self.law, p, v, s, dt, 1)
+        return p, v, s
+
     def extras(self) -> dict[str, FloatArray]:
         return {}
 

@@ -103,7 +103,12 @@ class VehiclePlant:
         self._fast = [self._make_fast(group) for group in self.groups]
         self._fast_calls = self._bind_fast_calls()
         self._kin_index = self._kinematics_index()
-        self.twin = IdealPlant(self.law, p0, v0, self.dt, "rk4", scn.sim.duration)
+        # The twin steps once per tracking period, not per physics step: nothing it is compared with
+        # changes faster, RK4's error at that step stays far below any gap worth reading, and at
+        # n = 1000 its law evaluations were the largest cost beyond MuJoCo's own.
+        self._twin_stride = self.k_track
+        self.twin = IdealPlant(self.law, p0, v0, self.dt * self._twin_stride, "rk4", scn.sim.duration)
+        self._twin_state = self.twin.state()
         self.max_gap = 0.0
         self.trace = ErrorTrace(squared_errors(relative_positions(self.p_true, formation.graph), formation.d2_head))
         self._observe = ErrorObserver(self.law, self.trace.buf)
@@ -321,8 +326,10 @@ class VehiclePlant:
             mujoco.mj_kinematics(model, data)
         if not fresh:
             self._read_kinematics()
-        self.twin.advance_to(step)
-        d = self.p_true - self.twin.p
+        whole, part = divmod(step, self._twin_stride)  # a part only at a last sample off the tracking grid
+        self.twin.advance_to(whole)
+        self._twin_state = self.twin.state() if part == 0 else self.twin.state_after(part * self.dt)
+        d = self.p_true - self._twin_state[0]
         self._gap = np.sqrt(np.add.reduce(d * d, axis=1))  # np.linalg.norm(d, axis=1), without its overhead
         gap = float(self._gap.max(initial=0.0))
         self.max_gap = max(self.max_gap, gap)
@@ -338,8 +345,8 @@ class VehiclePlant:
             **sensed,
             "accel_desired": self.accel_desired,
             "accel_tracked": self.a_meas,
-            "ideal_p": self.twin.p,
-            "ideal_v": self.twin.v,
+            "ideal_p": self._twin_state[0],
+            "ideal_v": self._twin_state[1],
             "gap": self._gap,  # computed by advance_to from the same p_true and twin
             "quat": self.quat,
             "saturated": self.saturated.astype(float),
@@ -353,7 +360,7 @@ class VehiclePlant:
         return None
 
     def summary(self) -> dict[str, object]:
-        p, v, s = self.twin.state()
+        p, v, s = self._twin_state
         ideal = state_block(self.law.formation, self.steps * self.dt, p, v, self.law.mu_hat(s))
         ticks = max(self._ticks, 1)
         return {
