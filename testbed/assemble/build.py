@@ -16,7 +16,7 @@ import numpy as np
 from testbed.assemble.built import Built
 from testbed.assemble.expectations import check_expectations, skeleton_of
 from testbed.assemble.fleet import build_fleet, fleet_warnings, ideal_plant_warnings
-from testbed.assemble.formation import build_formation, rigidity_analysis, rigidity_error
+from testbed.assemble.formation import FormationCache, build_formation, rigidity_analysis, rigidity_error
 from testbed.assemble.initial import initial_state
 from testbed.assemble.law import build_law, law_analysis, motion_of
 from testbed.assemble.sensing import build_links
@@ -30,10 +30,11 @@ from testbed.plants.ideal.plant import compiled_form, why_not_compiled
 T = TypeVar("T")
 
 
-def build(scn: Scenario, file: str = "<scenario>") -> Built:
-    """Assemble and check everything; raises InputError (or InputErrors) naming the field and line."""
+def build(scn: Scenario, file: str = "<scenario>", formations: FormationCache | None = None) -> Built:
+    """Assemble and check everything; raises InputError (or InputErrors) naming the field and line.
+    ``formations``: frameworks already built and analysed (a sweep's validation shares one)."""
     try:
-        return _build(scn, file)
+        return _build(scn, file, formations)
     except InputError as exc:
         raise _located(exc, file) from None
 
@@ -68,9 +69,12 @@ def _collect(errors: list[InputError], step: Callable[[], T]) -> T | None:
     return None
 
 
-def _build(scn: Scenario, file: str) -> Built:
-    formation = build_formation(scn, file)
-    analysis: dict[str, Any] = rigidity_analysis(formation)
+def _build(scn: Scenario, file: str, formations: FormationCache | None) -> Built:
+    if formations is None:
+        formation = build_formation(scn, file)
+        analysis: dict[str, Any] = rigidity_analysis(formation)
+    else:
+        formation, analysis = formations.formation(scn, file)
     errors: list[InputError] = []
     if not analysis["rigid"] and not scn.formation.allow_flexible:
         errors.append(rigidity_error(scn, formation, analysis, file))
@@ -90,6 +94,7 @@ def _build(scn: Scenario, file: str) -> Built:
         raise InputError(f"sim.backend compiled is not available: {why_not_compiled(law, sim.integrator)}",
                          field="sim.backend")
     analysis["warnings"] = ideal_plant_warnings(scn) if fleet is None else fleet_warnings(scn, fleet, law, p0, v0)
-    check_expectations(scn, skeleton_of(scn, formation, law, p0, v0, analysis, file), file)
+    if scn.expect:  # the skeleton costs more than the rest of assembling (sweeps often clear expect)
+        check_expectations(scn, skeleton_of(scn, formation, law, p0, v0, analysis, file), file)
     return Built(scn, formation, law, entry, p0, v0, analysis, rest_rng, motion_of(entry, law), fleet, file,
                  links)

@@ -6,12 +6,14 @@ it as :class:`InputError` naming the scenario field.
 
 from __future__ import annotations
 
+import json
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from guidance import shapes
-from guidance.graph import Graph, GraphError
+from guidance.graph import FloatArray, Graph, GraphError
 from guidance.laws import Formation
 from guidance.rigidity import check_rigidity, henneberg_2d, tetrahedral_insertion
 from testbed.config.schema import Scenario
@@ -156,7 +158,10 @@ def build_graph(scn: Scenario, shape: shapes.Shape, file: str) -> Graph:
 
 def build_formation(scn: Scenario, file: str) -> Formation:
     shape = build_shape(scn, file)
-    graph = build_graph(scn, shape, file)
+    return with_mismatch(scn, shape.points, build_graph(scn, shape, file), file)
+
+
+def with_mismatch(scn: Scenario, points: FloatArray, graph: Graph, file: str) -> Formation:
     mu = np.zeros(graph.num_edges)
     if scn.formation.mismatch is not None:
         if len(scn.formation.mismatch) != graph.num_edges:
@@ -167,7 +172,30 @@ def build_formation(scn: Scenario, file: str) -> Formation:
                 field="formation.mismatch",
             )
         mu = np.asarray(scn.formation.mismatch, dtype=float)
-    return Formation(graph, shape.points, mu)
+    return Formation(graph, points, mu)
+
+
+@dataclass
+class FormationCache:
+    """Shapes, graphs and rigidity analyses of the frameworks seen so far, keyed by what they depend
+    on (``dimension`` and ``formation`` without its mismatches): the runs of a sweep that vary seeds,
+    gains, rates or mismatches build and analyse their framework once. Only successes are kept, so
+    a run with a bad framework is refused as it would be without the cache."""
+
+    frameworks: dict[str, tuple[FloatArray, Graph, dict[str, Any]]] = field(default_factory=dict)
+
+    def formation(self, scn: Scenario, file: str) -> tuple[Formation, dict[str, Any]]:
+        """The scenario's formation and a fresh copy of its rigidity analysis."""
+        spec = scn.formation.model_dump(mode="json", exclude={"mismatch"})
+        key = json.dumps([scn.dimension, spec], sort_keys=True)
+        hit = self.frameworks.get(key)
+        if hit is None:
+            formation = build_formation(scn, file)
+            hit = (formation.shape, formation.graph, rigidity_analysis(formation))
+            self.frameworks[key] = hit
+            return formation, dict(hit[2])
+        points, graph, analysis = hit
+        return with_mismatch(scn, points, graph, file), dict(analysis)
 
 
 def rigidity_analysis(formation: Formation) -> dict[str, Any]:

@@ -32,7 +32,7 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         if part:
             path.append(part)
     try:
-        parsed = _plain_number(value)
+        parsed = plain_number(value)
         if parsed is None:
             parsed = safe_value(value)
     except YamlLimitError as exc:
@@ -49,7 +49,8 @@ _INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
 _FLOAT = re.compile(r"[-+]?[0-9]+\.[0-9]*(?:[eE][-+][0-9]+)?")
 
 
-def _plain_number(text: str) -> int | float | None:
+def plain_number(text: str) -> int | float | None:
+    """The int or float ``text`` reads as in YAML, if it is a plain number; else None."""
     if _INT.fullmatch(text):
         return int(text)
     if _FLOAT.fullmatch(text):

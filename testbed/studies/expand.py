@@ -20,7 +20,7 @@ from pydantic import ValidationError
 
 from testbed.config.catalog import find_scenario, find_sweep
 from testbed.config.messages import line_of, validation_errors
-from testbed.config.overrides import apply_override
+from testbed.config.overrides import apply_override, plain_number
 from testbed.config.paths import format_path, parse_path
 from testbed.config.schema import Scenario
 from testbed.config.yaml_io import read_yaml
@@ -290,6 +290,11 @@ def parameter_rows(spec: SweepSpec) -> list[dict[str, Any]]:
 
 def yaml_value(value: Any) -> str:
     """A value as YAML text that reads back equal (floats exactly), for ``KEY=VALUE`` overrides."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        plain = repr(value)  # most values of a sweep: no YAML emitter needed
+        number = plain_number(plain)
+        if number is not None and type(number) is type(value) and number == value:
+            return plain
     text = yaml.safe_dump(value, default_flow_style=True, width=1 << 30, allow_unicode=True)
     if text.endswith("\n...\n"):
         text = text[: -len("\n...\n")]

@@ -10,7 +10,9 @@ from typing import Any
 from testbed.assemble.build import build
 from testbed.assemble.built import Built
 from testbed.assemble.expectations import NETWORK_BLOCK
+from testbed.assemble.formation import FormationCache
 from testbed.config.load import validate
+from testbed.config.overrides import apply_override, parse_override
 from testbed.config.paths import parse_path
 from testbed.config.yaml_io import read_yaml
 from testbed.errors import InputError, InputErrors
@@ -21,15 +23,26 @@ from testbed.studies.spec import parse_metric
 # --- checking every run before any runs ----------------------------------------------------------
 
 
-def validate_runs(sweep: Sweep) -> None:
+def validate_runs(sweep: Sweep, *, cached: bool = True) -> None:
     """Build every run's scenario (schema, rigidity, law data, vehicles, metrics); the first problem
-    is raised naming the sweep field it comes from and the run's parameters."""
+    is raised naming the sweep field it comes from and the run's parameters.
+
+    ``cached``: each distinct override is parsed once, the base is not copied (overrides copy what
+    they change) and each distinct framework (shape, graph, dimension) is built and analysed once;
+    every run is still validated and assembled as a whole. ``cached=False`` validates each run as
+    ``testbed run`` would (the reference the cached path is tested against).
+    """
     base_data, base_lines = read_yaml(sweep.base)
     checked_metrics: set[tuple[str, str, str]] = set()
+    formations = FormationCache() if cached else None
+    parsed: dict[str, tuple[list[str | int], Any]] = {}
     for run in sweep.runs:
         try:
-            scn = validate(copy.deepcopy(base_data), str(sweep.base), base_lines, run.overrides)
-            built = build(scn, str(sweep.base))
+            if formations is None:
+                scn = validate(copy.deepcopy(base_data), str(sweep.base), base_lines, run.overrides)
+            else:
+                scn = validate(_overridden(base_data, run.overrides, parsed), str(sweep.base), base_lines)
+            built = build(scn, str(sweep.base), formations)
         except InputError as exc:
             raise _run_problem(sweep, run, exc) from None
         plant = "ideal" if scn.plant == "ideal" else "vehicle"
@@ -38,6 +51,18 @@ def validate_runs(sweep: Sweep) -> None:
             continue
         checked_metrics.add(key)
         _check_metrics(sweep, run, built)
+
+
+def _overridden(base: Any, overrides: tuple[str, ...], parsed: dict[str, tuple[list[str | int], Any]]) -> Any:
+    """The base with a run's overrides applied, without changing the base or the parsed values (the
+    schema copies what it keeps)."""
+    data = base
+    for text in overrides:
+        if text not in parsed:
+            parsed[text] = parse_override(text)
+        path, value = parsed[text]
+        data = apply_override(data, path, value, label=text.partition("=")[0])
+    return data
 
 
 def _run_problem(sweep: Sweep, run: RunSpec, exc: InputError) -> InputError:
