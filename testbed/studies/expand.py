@@ -304,6 +304,16 @@ def yaml_value(value: Any) -> str:
     return text
 
 
+def _memo_yaml(value: Any, texts: dict[str, str]) -> str:
+    """yaml_value, once per distinct value (JSON tells 1, 1.0 and true apart; YAML sorts keys too)."""
+    if not isinstance(value, list | dict):
+        return yaml_value(value)
+    key = json.dumps(value, sort_keys=True)
+    if key not in texts:
+        texts[key] = yaml_value(value)
+    return texts[key]
+
+
 def _get(data: Any, path: list[str | int]) -> Any:
     cur = data
     for part in path:
@@ -342,6 +352,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
     sweep.sampled = [k for k in spec.vary if not isinstance(spec.vary[k], list)]
     base_data, _ = read_yaml(sweep.base)
     runs = []
+    texts: dict[str, str] = {}
     for index, params in enumerate(rows):
         overrides: list[str] = []
         data = base_data
@@ -353,7 +364,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
             except InputError as exc:
                 raise InputError(f"run {index} ({describe_params(params)}): {exc.message}", **sweep.where(*where)) \
                     from None
-            overrides.append(f"{key}={yaml_value(value)}")
+            overrides.append(f"{key}={_memo_yaml(value, texts)}")
         for target, factor in spec.scale.items():
             path = parse_path(target)
             current = _get(data, path)
@@ -366,7 +377,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
                 raise InputError(f"{target} is not a number or a list of numbers, so it cannot be scaled",
                                  **sweep.where("scale", target)) from None
             data = _apply(data, path, value, target)
-            overrides.append(f"{target}={yaml_value(value)}")
+            overrides.append(f"{target}={_memo_yaml(value, texts)}")
         runs.append(RunSpec(index, params, tuple(overrides)))
     return runs
 
