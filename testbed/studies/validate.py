@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -25,15 +26,28 @@ from testbed.studies.spec import parse_metric
 
 def validate_runs(sweep: Sweep, *, cached: bool = True) -> None:
     """Build every run's scenario (schema, rigidity, law data, vehicles, metrics); the first problem
-    is raised naming the sweep field it comes from and the run's parameters.
+    is raised naming the sweep field it comes from and the run's parameters."""
+    checked_metrics: set[tuple[str, str, str]] = set()
+    for run, built in assembled_runs(sweep, cached=cached):
+        scn = built.scenario
+        plant = "ideal" if scn.plant == "ideal" else "vehicle"
+        key = (scn.guidance.law, plant, json.dumps(scn.formation.model_dump(mode="json"), sort_keys=True))
+        if key in checked_metrics:
+            continue
+        checked_metrics.add(key)
+        _check_metrics(sweep, run, built)
+
+
+def assembled_runs(sweep: Sweep, *, cached: bool = True) -> Iterator[tuple[RunSpec, Built]]:
+    """Each run validated and assembled as a whole, in index order; a problem is raised naming the
+    run, the sweep field and the value.
 
     ``cached``: each distinct override is parsed once, the base is not copied (overrides copy what
-    they change) and each distinct framework (shape, graph, dimension) is built and analysed once;
-    every run is still validated and assembled as a whole. ``cached=False`` validates each run as
-    ``testbed run`` would (the reference the cached path is tested against).
+    they change; the schema copies what it keeps) and each distinct framework (shape, graph,
+    dimension) is built and its rigidity analysed once. ``cached=False`` validates each run as
+    ``testbed run`` would: the reference the cached path is tested against.
     """
     base_data, base_lines = read_yaml(sweep.base)
-    checked_metrics: set[tuple[str, str, str]] = set()
     formations = FormationCache() if cached else None
     parsed: dict[str, tuple[list[str | int], Any]] = {}
     for run in sweep.runs:
@@ -45,12 +59,7 @@ def validate_runs(sweep: Sweep, *, cached: bool = True) -> None:
             built = build(scn, str(sweep.base), formations)
         except InputError as exc:
             raise _run_problem(sweep, run, exc) from None
-        plant = "ideal" if scn.plant == "ideal" else "vehicle"
-        key = (scn.guidance.law, plant, json.dumps(scn.formation.model_dump(mode="json"), sort_keys=True))
-        if key in checked_metrics:
-            continue
-        checked_metrics.add(key)
-        _check_metrics(sweep, run, built)
+        yield run, built
 
 
 def _overridden(base: Any, overrides: tuple[str, ...], parsed: dict[str, tuple[list[str | int], Any]]) -> Any:
