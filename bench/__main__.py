@@ -15,11 +15,13 @@ from rich.table import Table
 def main() -> None:
     parser = argparse.ArgumentParser(prog="python -m bench")
     parser.add_argument("--quick", action="store_true", help="a short version (a few minutes)")
-    parser.add_argument("--only", choices=["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network"],
+    parser.add_argument("--only", choices=["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network",
+                                          "sweep-validation"],
                         action="append")
     parser.add_argument("--out", default=str(Path(__file__).with_name("results.json")))
     args = parser.parse_args()
-    only = set(args.only or ["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network"])
+    only = set(args.only or ["ideal", "closed-loop", "free-bodies", "rotorpy", "recording", "network",
+                             "sweep-validation"])
     results: dict[str, Any] = {"machine": {"python": platform.python_version(), "processor": platform.machine()},
                                "quick": args.quick}
     console = Console()
@@ -40,7 +42,7 @@ def main() -> None:
         console.print(t)
     for name, module in (("closed-loop", "bench.closed_loop"), ("free-bodies", "bench.free_bodies"),
                          ("rotorpy", "bench.rotorpy_peer"), ("recording", "bench.recording"),
-                         ("network", "bench.network")):
+                         ("network", "bench.network"), ("sweep-validation", "bench.sweep_validation")):
         if name not in only:
             continue
         try:

@@ -205,12 +205,12 @@ def test_recordings_of_a_vehicle_scenario_are_identical_on_a_loaded_machine(tmp_
 
 def test_ctrl_c_while_a_sweep_validates_stops_at_once_and_leaves_no_directory(tmp_path: Path) -> None:
     sweep = tmp_path / "s.yaml"
-    sweep.write_text("base: paper/tetra-estimator\nvary: {initial.seed: {randint: [0, 1000000]}}\nsamples: 20000\n"
+    sweep.write_text("base: paper/tetra-estimator\nvary: {initial.seed: {randint: [0, 1000000]}}\nsamples: 50000\n"
                      "set: {sim.duration: 0.5, expect: []}\nmetrics: [status]\n")
     out = tmp_path / "o"
     proc = subprocess.Popen([*CLI, "sweep", str(sweep), "--out", str(out), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    time.sleep(8.0)  # imports, reading and expanding; then validating 20,000 runs takes minutes
+    time.sleep(8.0)  # imports, reading and expanding; then validating 50,000 runs takes a minute
     assert proc.poll() is None
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
