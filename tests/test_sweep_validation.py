@@ -101,9 +101,9 @@ def test_a_40000_run_sweep_is_expanded_and_validated_fast_and_its_bad_run_refuse
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """40,000 runs (gains x seeds on the paper's tetrahedron with mismatches), those from index 10,000
     with a negative gain: exit 2 naming run 10000, the field and the value, within 2 ms of CPU per
-    validated run (about 1 ms measured on a loaded machine, 3.5 ms before the frameworks were
-    shared) with the expansion of all 40,000 runs included. A full 40,000-run validation is
-    measured in docs/robustness.md; here the test stays under about 10 s."""
+    validated run, the expansion of all 40,000 runs included (0.8 ms measured on a loaded machine;
+    by the figures measured before the change, about 6 ms). The full 40,000-run validation is
+    measured in docs/robustness.md; this test stays under about 10 s."""
     seeds = ", ".join(str(i) for i in range(10_000))
     p = sweep_at(tmp_path, f"base: paper/tetra-estimator\nvary:\n  guidance.c1: [1, -1, 2, 3]\n"
                  f"  initial.seed: [{seeds}]\nset: {{sim.duration: 40, expect: []}}\n"
