@@ -20,7 +20,7 @@ from pydantic import ValidationError
 
 from testbed.config.catalog import find_scenario, find_sweep
 from testbed.config.messages import line_of, validation_errors
-from testbed.config.overrides import apply_override
+from testbed.config.overrides import apply_override, plain_number
 from testbed.config.paths import format_path, parse_path
 from testbed.config.schema import Scenario
 from testbed.config.yaml_io import read_yaml
@@ -290,6 +290,11 @@ def parameter_rows(spec: SweepSpec) -> list[dict[str, Any]]:
 
 def yaml_value(value: Any) -> str:
     """A value as YAML text that reads back equal (floats exactly), for ``KEY=VALUE`` overrides."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        plain = repr(value)  # most values of a sweep: no YAML emitter needed
+        number = plain_number(plain)
+        if number is not None and type(number) is type(value) and number == value:
+            return plain
     text = yaml.safe_dump(value, default_flow_style=True, width=1 << 30, allow_unicode=True)
     if text.endswith("\n...\n"):
         text = text[: -len("\n...\n")]
@@ -297,6 +302,16 @@ def yaml_value(value: Any) -> str:
     if yaml.safe_load(text) != value:  # pragma: no cover - PyYAML's representer round-trips plain data
         raise ValueError(f"cannot write {value!r} as YAML")
     return text
+
+
+def _memo_yaml(value: Any, texts: dict[str, str]) -> str:
+    """yaml_value, once per distinct value (JSON tells 1, 1.0 and true apart; YAML sorts keys too)."""
+    if not isinstance(value, list | dict):
+        return yaml_value(value)
+    key = json.dumps(value, sort_keys=True)
+    if key not in texts:
+        texts[key] = yaml_value(value)
+    return texts[key]
 
 
 def _get(data: Any, path: list[str | int]) -> Any:
@@ -337,6 +352,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
     sweep.sampled = [k for k in spec.vary if not isinstance(spec.vary[k], list)]
     base_data, _ = read_yaml(sweep.base)
     runs = []
+    texts: dict[str, str] = {}
     for index, params in enumerate(rows):
         overrides: list[str] = []
         data = base_data
@@ -348,7 +364,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
             except InputError as exc:
                 raise InputError(f"run {index} ({describe_params(params)}): {exc.message}", **sweep.where(*where)) \
                     from None
-            overrides.append(f"{key}={yaml_value(value)}")
+            overrides.append(f"{key}={_memo_yaml(value, texts)}")
         for target, factor in spec.scale.items():
             path = parse_path(target)
             current = _get(data, path)
@@ -361,7 +377,7 @@ def expand(sweep: Sweep) -> list[RunSpec]:
                 raise InputError(f"{target} is not a number or a list of numbers, so it cannot be scaled",
                                  **sweep.where("scale", target)) from None
             data = _apply(data, path, value, target)
-            overrides.append(f"{target}={yaml_value(value)}")
+            overrides.append(f"{target}={_memo_yaml(value, texts)}")
         runs.append(RunSpec(index, params, tuple(overrides)))
     return runs
 
