@@ -3,8 +3,10 @@ under an imperfect network (network tick, per-agent law, exact held-input integr
 trace) without Python between steps. :class:`testbed.sensing.network.Network` is the numpy
 reference; ``tests/test_sensing.py`` checks the two against each other.
 
-Random numbers come in as arrays (drawn by numpy from the run's seeded streams, a block of ticks
-at a time), so the compiled and the numpy network see the same numbers.
+Random numbers are drawn where they are needed (a dropout uniform for each link due at a tick,
+noise for each delivered measurement, jitter for each agent whose clock fires) from the
+counter-based streams of :mod:`testbed.sensing.counter_rng`, keyed from the run's seed: the
+numpy network computes the same numbers for the same (tick, link).
 """
 
 from __future__ import annotations
@@ -19,11 +21,14 @@ from testbed.plants.ideal.kernels import HAVE_NUMBA, rates_view_kernel, trace_ob
 if HAVE_NUMBA:
     import numba
 
+    from testbed.sensing.counter_rng import normals_into, uniform_one
+
     @numba.njit(cache=True)
     def _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas,  # type: ignore[no-untyped-def]
                   tails_l, heads_l, period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period,
-                  jitter, u, nz, vn, jt, stats, events):
-        """One base tick j in place. stats: [attempts, delivered, age sum, age count, events, max age].
+                  jitter, keys, stats, events):
+        """One base tick j in place. keys (4,) uint64: the dropout, noise, velocity-noise and jitter
+        streams. stats: [attempts, delivered, age sum, age count, events, max age].
         events (cap, 3): [tick, link, now inside] of range changes (stats[4] of them)."""
         H = hist.shape[0]
         n, m = p.shape
@@ -31,8 +36,10 @@ if HAVE_NUMBA:
         for i in range(n):
             for d in range(m):
                 hist[slot, i, d] = p[i, d]
+        L = period.shape[0]
         zz = np.zeros(3)
-        for ln in range(period.shape[0]):
+        nzb = np.zeros(3)
+        for ln in range(L):
             if j % period[ln] != 0:
                 continue
             src = j - delay[ln]
@@ -62,7 +69,7 @@ if HAVE_NUMBA:
                 for d in range(m):
                     held[ln, d] = 0.0
                 continue
-            if u.shape[0] > 0 and u[ln] < dropout[ln]:
+            if dropout[ln] > 0.0 and uniform_one(keys[0], j, L, ln) < dropout[ln]:
                 continue
             if bias[ln] != 0.0:
                 scale = 1.0 + bias[ln] / max(dist, 1e-300)
@@ -73,8 +80,13 @@ if HAVE_NUMBA:
                 y = hs[ln] * zz[0] + hc[ln] * zz[1]
                 zz[0] = x
                 zz[1] = y
-            for d in range(m):
-                held[ln, d] = zz[d] + (nz[ln, d] * noise[ln] if nz.shape[0] > 0 else 0.0)
+            if noise[ln] > 0.0:
+                normals_into(keys[1], j, L, ln, m, nzb)
+                for d in range(m):
+                    held[ln, d] = zz[d] + nzb[d] * noise[ln]
+            else:
+                for d in range(m):
+                    held[ln, d] = zz[d]
             seen[ln] = 1.0
             info[ln] = src
             stats[1] += 1.0
@@ -90,26 +102,28 @@ if HAVE_NUMBA:
             if fired[i]:
                 step = clock_period[i]
                 if jitter > 0:
-                    step += math.floor(jt[i] * (2 * jitter + 1)) - jitter
+                    step += math.floor(uniform_one(keys[3], j, n, i) * (2 * jitter + 1)) - jitter
                 if step < 1:
                     step = 1
                 next_tick[i] = j + step
-            for d in range(m):
-                vmeas[i, d] = v[i, d] + (vn[i, d] * vel_noise[i] if vn.shape[0] > 0 else 0.0)
+            if vel_noise[i] > 0.0:
+                normals_into(keys[2], j, n, i, m, nzb)
+                for d in range(m):
+                    vmeas[i, d] = v[i, d] + nzb[d] * vel_noise[i]
+            else:
+                for d in range(m):
+                    vmeas[i, d] = v[i, d]
 
     @numba.njit(cache=True)
-    def _sampled_steps(p, v, s, uh, dsh, dt, nsteps, step0, k, trace, net, rnd, law, zt, zh, ut, ds):  # type: ignore[no-untyped-def]
+    def _sampled_steps(p, v, s, uh, dsh, dt, nsteps, step0, k, trace, net, law, zt, zh, ut, ds):  # type: ignore[no-untyped-def]
         """``nsteps`` exact held-input steps from step ``step0``, the network ticking every ``k``
-        steps (tick r of this call uses row r of each random block; a block with no columns
-        stands for draws that are not needed)."""
+        steps."""
         (hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l, period, delay, dropout, noise,
-         reach, bias, hc, hs, vel_noise, clock_period, jitter, stats, events) = net
-        u_blk, nz_blk, vn_blk, jt_blk = rnd
+         reach, bias, hc, hs, vel_noise, clock_period, jitter, keys, stats, events) = net
         (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah) = law
         n, m = p.shape
         E = tails.shape[0]
         ns = s.shape[0]
-        r = 0
         for it in range(nsteps):
             for i in range(n):
                 for d in range(m):
@@ -127,8 +141,7 @@ if HAVE_NUMBA:
                 j = step // k
                 _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l,
                           period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period, jitter,
-                          u_blk[r], nz_blk[r], vn_blk[r], jt_blk[r], stats, events)
-                r += 1
+                          keys, stats, events)
                 for q in range(E):
                     for d in range(m):
                         zt[q, d] = held[q, d]

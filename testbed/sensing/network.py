@@ -9,8 +9,9 @@ delivered: biased in range, rotated by the measurer's heading error, plus noise.
 whose clock fires at the tick then evaluate the law.
 
 The compiled kernels (:mod:`testbed.sensing.kernels`) do this where numba is; the numpy path
-here is their reference (the same numbers: each kind of random draw has its own stream, drawn
-whole at every tick).
+here is their reference (the same numbers: each kind of random draw has its own counter-based
+stream, :mod:`testbed.sensing.counter_rng`, so a number depends only on its tick and link or agent
+and is drawn only where it is used).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 from guidance.graph import FloatArray, Graph
 from guidance.views import View
 from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.sensing.counter_rng import normals, stream_key, uniform_at
 from testbed.sensing.kernels import net_tick_kernel, sampled_steps_kernel
 from testbed.sensing.links import Links
 
@@ -53,7 +55,8 @@ class Network:
         n, m = p0.shape
         E = graph.num_edges
         self.n, self.m, self.E = n, m, E
-        self.rng_drop, self.rng_noise, self.rng_vel, self.rng_jitter = rng.spawn(4)
+        # the dropout, noise, velocity-noise and jitter streams
+        self.keys = np.array([stream_key(r) for r in rng.spawn(4)], dtype=np.uint64)
         self.tails = np.asarray(graph.tails, dtype=np.int64)
         self.heads = np.asarray(graph.heads, dtype=np.int64)
         self.link_tail = np.concatenate([self.tails, self.tails])
@@ -67,9 +70,6 @@ class Network:
         heading = links.heading[links.measurer]
         self.hc, self.hs = np.cos(heading), np.sin(heading)
         self.link_bias = links.bias[links.measurer].astype(np.float64)
-        self.lossy = bool(np.any(links.dropout > 0))
-        self.noisy = bool(np.any(links.noise > 0))
-        self.vel_noisy = bool(np.any(links.velocity_noise > 0))
         self.next_tick = links.phase.astype(np.int64).copy()
         self.fired = np.zeros(n, dtype=bool)
         self.v_meas = np.zeros((n, m))
@@ -83,24 +83,14 @@ class Network:
         self._rec_other = np.concatenate([self.heads[as_tail], self.tails[as_head]])
         self._rec_sign = np.concatenate([-np.ones(as_tail.shape[0]), np.ones(as_head.shape[0])])[:, None]
 
-    # --- random draws ---------------------------------------------------------------------------
-
-    def draws(self, ticks: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The random numbers of the next ``ticks`` ticks: dropout uniforms (T, 2E), link noise
-        (T, 2E, m), velocity noise (T, n, m), jitter uniforms (T, n); no columns where unused."""
-        E2, n, m = 2 * self.E, self.n, self.m
-        u = self.rng_drop.random((ticks, E2)) if self.lossy else np.zeros((ticks, 0))
-        nz = self.rng_noise.normal(0.0, 1.0, (ticks, E2, m)) if self.noisy else np.zeros((ticks, 0, m))
-        vn = self.rng_vel.normal(0.0, 1.0, (ticks, n, m)) if self.vel_noisy else np.zeros((ticks, 0, m))
-        jt = self.rng_jitter.random((ticks, n)) if self.links.jitter else np.zeros((ticks, 0))
-        return u, nz, vn, jt
+    # --- state ---------------------------------------------------------------------------------
 
     def state_args(self) -> tuple[Any, ...]:
         L = self.links
         return (self.hist, self.held, self.seen, self.info_tick, self.in_range, self.next_tick, self.fired,
                 self.v_meas, self.link_tail, self.link_head, L.period, L.delay, L.dropout, L.noise, L.range,
-                self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period, L.jitter, self.stats,
-                self.events_buf)
+                self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period, L.jitter, self.keys,
+                self.stats, self.events_buf)
 
     # --- one tick -------------------------------------------------------------------------------
 
@@ -110,23 +100,22 @@ class Network:
 
     def tick(self, j: int, p: FloatArray, v: FloatArray) -> View:
         """Advance to base tick j (called once per tick, in order) and return every agent's view."""
-        u, nz, vn, jt = self.draws(1)
         if self.compiled:
-            (hist, held, seen, info, in_range, next_tick, fired, vmeas, *rest, stats, events) = self.state_args()
+            (hist, held, seen, info, in_range, next_tick, fired, vmeas, *rest) = self.state_args()
             net_tick_kernel(j, np.ascontiguousarray(p), np.ascontiguousarray(v), hist, held, seen, info, in_range,
-                            next_tick, fired, vmeas, *rest, u[0], nz[0], vn[0], jt[0], stats, events)
+                            next_tick, fired, vmeas, *rest)
             self.read_events()
         else:
-            self._tick_numpy(j, p, v, u[0], nz[0], vn[0], jt[0])
+            self._tick_numpy(j, p, v)
         return self.view()
 
-    def _tick_numpy(self, j: int, p: FloatArray, v: FloatArray, u: FloatArray, nz: FloatArray, vn: FloatArray,
-                    jt: FloatArray) -> None:
+    def _tick_numpy(self, j: int, p: FloatArray, v: FloatArray) -> None:
         L = self.links
+        n, m = self.n, self.m
         self.hist[j % self.H] = p
         rows = np.flatnonzero((j % L.period) == 0)
         if rows.shape[0]:
-            self._measure(j, rows, u, nz)
+            self._measure(j, rows)
         held = self.info_tick >= 0
         if held.any():
             age = j - self.info_tick[held]
@@ -137,13 +126,18 @@ class Network:
         if self.fired.any():
             step = L.clock_period[self.fired]
             if L.jitter:
-                offset = np.floor(jt[self.fired] * (2 * L.jitter + 1)).astype(np.int64) - L.jitter
+                jt = uniform_at(int(self.keys[3]), j, n, np.flatnonzero(self.fired))
+                offset = np.floor(jt * (2 * L.jitter + 1)).astype(np.int64) - L.jitter
                 step = np.maximum(1, step + offset)
             self.next_tick[self.fired] = j + step
-        self.v_meas[...] = v + vn * L.velocity_noise[:, None] if vn.shape[0] else v
+        self.v_meas[...] = v
+        noisy = np.flatnonzero(L.velocity_noise > 0)
+        if noisy.shape[0]:
+            self.v_meas[noisy] += normals(int(self.keys[2]), j, n, noisy, m) * L.velocity_noise[noisy, None]
 
-    def _measure(self, j: int, rows: np.ndarray, u: FloatArray, nz: FloatArray) -> None:
+    def _measure(self, j: int, rows: np.ndarray) -> None:
         L = self.links
+        E2 = 2 * self.E
         src = np.maximum(j - L.delay[rows], 0)
         past = self.hist[src % self.H]  # (r, n, m): the state each due link sees
         r = np.arange(rows.shape[0])
@@ -159,14 +153,18 @@ class Network:
         self.seen[lost] = 0.0
         self.held[lost] = 0.0
         self.info_tick[lost] = -1
-        ok = inside if u.shape[0] == 0 else inside & (u[rows] >= L.dropout[rows])
+        ok = inside.copy()
+        lossy = np.flatnonzero(inside & (L.dropout[rows] > 0))
+        if lossy.shape[0]:
+            ok[lossy] = uniform_at(int(self.keys[0]), j, E2, rows[lossy]) >= L.dropout[rows[lossy]]
         rows, z, src, dist = rows[ok], z[ok], src[ok], dist[ok]
         z = z * (1.0 + self.link_bias[rows] / np.maximum(dist, 1e-300))[:, None]
         c, s = self.hc[rows], self.hs[rows]
         x, y = c * z[:, 0] - s * z[:, 1], s * z[:, 0] + c * z[:, 1]
         z[:, 0], z[:, 1] = x, y
-        if nz.shape[0]:
-            z = z + nz[rows] * L.noise[rows, None]
+        noisy = np.flatnonzero(L.noise[rows] > 0)
+        if noisy.shape[0]:
+            z[noisy] += normals(int(self.keys[1]), j, E2, rows[noisy], self.m) * L.noise[rows[noisy], None]
         self.held[rows] = z
         self.seen[rows] = 1.0
         self.info_tick[rows] = src
@@ -191,9 +189,8 @@ class Network:
                       dt: float, nsteps: int, step0: int, k: int, trace: FloatArray, law_args: tuple[Any, ...],
                       scratch: tuple[FloatArray, ...]) -> None:
         """``nsteps`` compiled steps of the held-input ideal plant (see :mod:`testbed.sensing.kernels`)."""
-        ticks = (step0 + nsteps) // k - step0 // k
         sampled_steps_kernel(p, v, s, u_held, ds_held, dt, nsteps, step0, k, trace, self.state_args(),
-                             self.draws(ticks), law_args, *scratch)
+                             law_args, *scratch)
         self.read_events()
 
     # --- what a run reports ---------------------------------------------------------------------
