@@ -10,8 +10,10 @@ paths), the rest from a short rejection loop with ``exp`` and ``log`` (the same 
 both paths).
 
 Counters: the uniform of item ``i`` (a link, an agent) of ``width`` items at base tick ``j`` is
-``j * width + i``; normal component ``d`` of item ``i`` is normal number ``(j * width + i) * m + d``,
-and normal number ``g`` uses counters ``g * SLOT`` to ``g * SLOT + SLOT - 1`` (its rejection loop).
+``j * width + i``. Its m normals take their first 32-bit draws two by two from the 64 bits at
+``(j * width + i) * ceil(m / 2) + d // 2`` (high half for even d, low for odd); normal number
+``g = (j * width + i) * m + d`` continues its rejection loop, when it needs one, on the counters
+``g * SLOT`` onwards of the stream keyed ``key ^ SALT``.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ GOLDEN = 0x9E3779B97F4A7C15
 M1 = 0xBF58476D1CE4E5B9
 M2 = 0x94D049BB133111EB
 TO_UNIT = 2.0 ** -53
+SALT = 0x5DEECE66D2545F49  # the rejection loops' stream
 SLOT = 64  # counters per normal: a normal needing more (probability below 1e-100) is 0
 UInt64Array = np.ndarray
 
@@ -62,8 +65,8 @@ def stream_key(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2 ** 63, dtype=np.int64)) * 2 + 1
 
 
-def _scalar(jit: Callable[[Any], Any]) -> tuple[Any, Any, Any]:
-    """(bits, unit, normal): the scalar draws, plain Python (the reference) or compiled by ``jit``."""
+def _scalar(jit: Callable[[Any], Any], jit_slow: Callable[[Any], Any]) -> tuple[Any, Any, Any]:
+    """(bits, unit, slow normal): the scalar draws, plain Python (the reference) or compiled."""
 
     def bits(key: np.uint64, c: np.uint64) -> np.uint64:
         x = key + (c + np.uint64(1)) * np.uint64(GOLDEN)
@@ -79,11 +82,11 @@ def _scalar(jit: Callable[[Any], Any]) -> tuple[Any, Any, Any]:
     def hz32(key: np.uint64, c: np.uint64) -> np.int64:
         return np.int64(bits_(key, c) >> np.uint64(32)) - np.int64(2147483648)
 
-    def normal(key: np.uint64, g: np.uint64, kn: np.ndarray, wn: FloatArray, fn: FloatArray) -> float:
-        """Normal number g of the stream: the ziggurat, its rejection loop within g's slot."""
+    def normal(key: np.uint64, g: np.uint64, hz: np.int64, kn: np.ndarray, wn: FloatArray, fn: FloatArray) -> float:
+        """Normal number g whose first draw hz was rejected: the ziggurat's loop within g's slot."""
+        key = key ^ np.uint64(SALT)
         c = g * np.uint64(SLOT)
         end = c + np.uint64(SLOT - 2)
-        hz = hz_(key, c)
         iz = hz & 127
         while c < end:
             if abs(hz) < kn[iz]:
@@ -108,10 +111,10 @@ def _scalar(jit: Callable[[Any], Any]) -> tuple[Any, Any, Any]:
     bits_ = jit(bits)
     unit_ = jit(unit)
     hz_ = jit(hz32)
-    return bits_, unit_, jit(normal)
+    return bits_, unit_, jit_slow(normal)
 
 
-_, _unit_py, _normal_py = _scalar(lambda f: f)
+_, _unit_py, _normal_py = _scalar(lambda f: f, lambda f: f)
 
 
 def _mix_np(x: UInt64Array) -> UInt64Array:
@@ -135,23 +138,29 @@ def uniform_at(key: int, j: int, width: int, items: np.ndarray) -> FloatArray:
 
 def normals(key: int, j: int, width: int, items: np.ndarray, m: int) -> FloatArray:
     """Standard normals (len(items), m) of ``items`` at tick ``j`` (see the module docstring)."""
-    g = ((np.uint64(j) * np.uint64(width) + items.astype(np.uint64))[:, None] * np.uint64(m)
-         + np.arange(m, dtype=np.uint64)[None, :])
-    hz = (_bits_np(key, g * np.uint64(SLOT)) >> np.uint64(32)).astype(np.int64) - 2147483648
+    pairs = (m + 1) // 2
+    d = np.arange(m, dtype=np.uint64)
+    row = np.uint64(j) * np.uint64(width) + items.astype(np.uint64)
+    b = _bits_np(key, row[:, None] * np.uint64(pairs) + (d // np.uint64(2))[None, :])
+    half = np.where(d % np.uint64(2) == np.uint64(0), b >> np.uint64(32), b & np.uint64(0xFFFFFFFF))
+    hz = half.astype(np.int64) - 2147483648
     iz = hz & 127
     out = np.asarray(hz.astype(np.float64) * WN[iz], dtype=np.float64)
-    slow = np.abs(hz) >= KN[iz]
-    if slow.any():
+    slow = np.flatnonzero(np.abs(hz) >= KN[iz])
+    if slow.shape[0]:
+        g = (row[:, None] * np.uint64(m) + d[None, :]).ravel()
+        flat, hzf = out.reshape(-1), hz.ravel()
         with np.errstate(over="ignore"):
             k = np.uint64(key)
-            out[slow] = [_normal_py(k, np.uint64(x), KN, WN, FN) for x in g[slow].tolist()]
+            for x in slow.tolist():
+                flat[x] = _normal_py(k, g[x], hzf[x], KN, WN, FN)
     return out
 
 
 if HAVE_NUMBA:
     import numba
 
-    _bits_nb, _unit_nb, _normal_nb = _scalar(numba.njit(inline="always"))
+    _bits_nb, _unit_nb, _normal_nb = _scalar(numba.njit(inline="always"), numba.njit)
 
     @numba.njit(cache=True, inline="always")
     def uniform_one(key, j, width, i):  # type: ignore[no-untyped-def]
@@ -161,13 +170,18 @@ if HAVE_NUMBA:
     @numba.njit(cache=True, inline="always")
     def normals_into(key, j, width, i, m, out):  # type: ignore[no-untyped-def]
         """out[:m] = the standard normals of item i at tick j (as :func:`normals`)."""
-        g0 = (np.uint64(j) * np.uint64(width) + np.uint64(i)) * np.uint64(m)
-        for d in range(m):
-            g = g0 + np.uint64(d)
-            c = g * np.uint64(SLOT)
-            hz = np.int64(_bits_nb(key, c) >> np.uint64(32)) - np.int64(2147483648)
-            iz = hz & 127
-            if abs(hz) < KN[iz]:
-                out[d] = float(hz) * WN[iz]
-            else:
-                out[d] = _normal_nb(key, g, KN, WN, FN)
+        row = np.uint64(j) * np.uint64(width) + np.uint64(i)
+        pairs = np.uint64((m + 1) // 2)
+        for q in range((m + 1) // 2):
+            b = _bits_nb(key, row * pairs + np.uint64(q))
+            for e in range(2):
+                d = 2 * q + e
+                if d >= m:
+                    break
+                half = b >> np.uint64(32) if e == 0 else b & np.uint64(0xFFFFFFFF)
+                hz = np.int64(half) - np.int64(2147483648)
+                iz = hz & 127
+                if abs(hz) < KN[iz]:
+                    out[d] = float(hz) * WN[iz]
+                else:
+                    out[d] = _normal_nb(key, row * np.uint64(m) + np.uint64(d), hz, KN, WN, FN)

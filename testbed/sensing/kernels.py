@@ -53,8 +53,10 @@ if HAVE_NUMBA:
                 zz[d] = hist[sl, t, d] - hist[sl, h, d]
                 r2 += zz[d] * zz[d]
             stats[0] += 1.0
-            dist = math.sqrt(r2)
-            inside = dist <= reach[ln]
+            # the distance only where a range or a bias needs it (an unlimited range holds any finite r2)
+            need = reach[ln] != math.inf or bias[ln] != 0.0
+            dist = math.sqrt(r2) if need else 0.0
+            inside = dist <= reach[ln] if need else r2 == r2
             if inside != in_range[ln]:
                 c = int(stats[4])
                 if c < events.shape[0]:
@@ -142,12 +144,8 @@ if HAVE_NUMBA:
                 _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l,
                           period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period, jitter,
                           keys, stats, events)
-                for q in range(E):
-                    for d in range(m):
-                        zt[q, d] = held[q, d]
-                        zh[q, d] = held[E + q, d]
-                rates_view_kernel(zt, zh, vmeas, s, seen[:E], seen[E:], k_code, k_order, tails, heads, d2h, mu, c1,
-                                  c2, kappa, sign, At, Ah, ut, ds)
+                rates_view_kernel(held[:E], held[E:], vmeas, s, seen[:E], seen[E:], k_code, k_order, tails, heads,
+                                  d2h, mu, c1, c2, kappa, sign, At, Ah, ut, ds)
                 for i in range(n):
                     if fired[i]:
                         for d in range(m):
