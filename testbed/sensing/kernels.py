@@ -14,8 +14,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-import numpy as np
-
 from testbed.plants.ideal.kernels import HAVE_NUMBA, rates_view_kernel, trace_observe
 
 if HAVE_NUMBA:
@@ -26,9 +24,10 @@ if HAVE_NUMBA:
     @numba.njit(cache=True)
     def _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas,  # type: ignore[no-untyped-def]
                   tails_l, heads_l, period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period,
-                  jitter, keys, stats, events):
+                  jitter, keys, work, stats, events):
         """One base tick j in place. keys (4,) uint64: the dropout, noise, velocity-noise and jitter
-        streams. stats: [attempts, delivered, age sum, age count, events, max age].
+        streams; work (2, 3): scratch (no allocation per tick).
+        stats: [attempts, delivered, age sum, age count, events, max age].
         events (cap, 3): [tick, link, now inside] of range changes (stats[4] of them)."""
         H = hist.shape[0]
         n, m = p.shape
@@ -37,8 +36,8 @@ if HAVE_NUMBA:
             for d in range(m):
                 hist[slot, i, d] = p[i, d]
         L = period.shape[0]
-        zz = np.zeros(3)
-        nzb = np.zeros(3)
+        zz = work[0]
+        nzb = work[1]
         for ln in range(L):
             if j % period[ln] != 0:
                 continue
@@ -121,7 +120,7 @@ if HAVE_NUMBA:
         """``nsteps`` exact held-input steps from step ``step0``, the network ticking every ``k``
         steps."""
         (hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l, period, delay, dropout, noise,
-         reach, bias, hc, hs, vel_noise, clock_period, jitter, keys, stats, events) = net
+         reach, bias, hc, hs, vel_noise, clock_period, jitter, keys, work, stats, events) = net
         (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah) = law
         n, m = p.shape
         E = tails.shape[0]
@@ -143,7 +142,7 @@ if HAVE_NUMBA:
                 j = step // k
                 _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l,
                           period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period, jitter,
-                          keys, stats, events)
+                          keys, work, stats, events)
                 rates_view_kernel(held[:E], held[E:], vmeas, s, seen[:E], seen[E:], k_code, k_order, tails, heads,
                                   d2h, mu, c1, c2, kappa, sign, At, Ah, ut, ds)
                 for i in range(n):

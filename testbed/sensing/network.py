@@ -73,6 +73,7 @@ class Network:
         self.next_tick = links.phase.astype(np.int64).copy()
         self.fired = np.zeros(n, dtype=bool)
         self.v_meas = np.zeros((n, m))
+        self.work = np.zeros((2, 3))
         self.stats = np.zeros(6)  # attempts, delivered, age sum, age count, range events, max age (ticks)
         self.events_buf = np.zeros((EVENTS_CAP, 3), dtype=np.int64)
         self.events: list[dict[str, Any]] = []
@@ -90,7 +91,7 @@ class Network:
         return (self.hist, self.held, self.seen, self.info_tick, self.in_range, self.next_tick, self.fired,
                 self.v_meas, self.link_tail, self.link_head, L.period, L.delay, L.dropout, L.noise, L.range,
                 self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period, L.jitter, self.keys,
-                self.stats, self.events_buf)
+                self.work, self.stats, self.events_buf)
 
     # --- one tick -------------------------------------------------------------------------------
 
