@@ -25,6 +25,7 @@ from testbed.assemble.build import build
 from testbed.errors import InputError
 from testbed.plants.ideal import kernels
 from testbed.plugins import LAWS
+from testbed.sensing import counter_rng
 from testbed.sensing.network import Network, rotation
 from tests.test_kernels import _laws
 
@@ -252,3 +253,27 @@ def test_vehicles_act_on_their_views(tmp_path: Path) -> None:
     assert net["max_age"] == pytest.approx(0.19, abs=1e-9)  # the guidance period 0.01 s: ages 0 ... 0.19 s
     seen = res.samples.extras["sensed_seen"]  # type: ignore[union-attr]
     assert seen.shape[1] == 3 and seen[-1].all()
+
+
+@pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="needs numba")
+def test_counter_based_draws_are_the_same_on_both_paths_and_standard() -> None:
+    key, width, m = 0xF234567890123457, 3000, 3
+    items = np.arange(width)
+    ref = counter_rng.normals(key, 7, width, items, m)
+    out, fast = np.zeros(3), np.zeros((width, m))
+    for i in range(width):
+        counter_rng.normals_into(np.uint64(key), 7, width, i, m, out)
+        fast[i] = out
+    hz_tail = np.abs(ref) > counter_rng.ZIG_R  # beyond the base layer: the rejection loop ran
+    assert hz_tail.any()
+    np.testing.assert_allclose(fast, ref, rtol=1e-15, atol=0.0)
+    u = counter_rng.uniform_at(key, 7, width, items)
+    assert np.array_equal(u, [counter_rng.uniform_one(np.uint64(key), 7, width, i) for i in range(width)])
+    # the distributions: N(0, 1) and U[0, 1) within 5 standard errors of 10^5 draws each
+    x = counter_rng.normals(key, 0, 100_000, np.arange(100_000), 1).ravel()
+    se = 1.0 / np.sqrt(x.shape[0])
+    assert abs(x.mean()) < 5 * se and abs(x.var() - 1.0) < 5 * np.sqrt(2.0) * se
+    p3 = 2 * 0.0013498980316301  # P(|x| > 3)
+    assert abs(np.mean(np.abs(x) > 3.0) - p3) < 5 * np.sqrt(p3 * (1 - p3)) * se
+    v = counter_rng.uniform_at(key, 0, 100_000, np.arange(100_000))
+    assert abs(v.mean() - 0.5) < 5 * se / np.sqrt(12) and 0.0 <= v.min() and v.max() < 1.0

@@ -163,12 +163,12 @@ if HAVE_NUMBA:
     _bits_nb, _unit_nb, _normal_nb = _scalar(numba.njit(inline="always"), numba.njit)
 
     @numba.njit(cache=True, inline="always")
-    def uniform_one(key, j, width, i):  # type: ignore[no-untyped-def]
+    def _uniform_one(key, j, width, i):  # type: ignore[no-untyped-def]
         """The uniform of item i at tick j (as :func:`uniform_at`)."""
         return _unit_nb(key, np.uint64(j) * np.uint64(width) + np.uint64(i))
 
     @numba.njit(cache=True, inline="always")
-    def normals_into(key, j, width, i, m, out):  # type: ignore[no-untyped-def]
+    def _normals_into(key, j, width, i, m, out):  # type: ignore[no-untyped-def]
         """out[:m] = the standard normals of item i at tick j (as :func:`normals`)."""
         row = np.uint64(j) * np.uint64(width) + np.uint64(i)
         pairs = np.uint64((m + 1) // 2)
@@ -185,3 +185,12 @@ if HAVE_NUMBA:
                     out[d] = float(hz) * WN[iz]
                 else:
                     out[d] = _normal_nb(key, row * np.uint64(m) + np.uint64(d), hz, KN, WN, FN)
+
+    uniform_one: Callable[..., Any] = _uniform_one
+    normals_into: Callable[..., Any] = _normals_into
+else:  # pragma: no cover - exercised only without the dependency
+
+    def _needs_numba(*args: object) -> None:
+        raise RuntimeError("the compiled draws need numba")
+
+    uniform_one = normals_into = _needs_numba

@@ -15,11 +15,10 @@ import math
 from collections.abc import Callable
 
 from testbed.plants.ideal.kernels import HAVE_NUMBA, rates_view_kernel, trace_observe
+from testbed.sensing.counter_rng import normals_into, uniform_one
 
 if HAVE_NUMBA:
     import numba
-
-    from testbed.sensing.counter_rng import normals_into, uniform_one
 
     @numba.njit(cache=True)
     def _net_tick(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas,  # type: ignore[no-untyped-def]
