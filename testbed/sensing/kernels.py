@@ -38,12 +38,17 @@ if HAVE_NUMBA:
         zz = work[0]
         nzb = work[1]
         for ln in range(L):
-            if j % period[ln] != 0:
+            # no integer division where it can be avoided (it costs more than the rest of a link)
+            if period[ln] != 1 and j % period[ln] != 0:
                 continue
             src = j - delay[ln]
             if src < 0:
                 src = 0
-            sl = src % H
+                sl = 0
+            else:
+                sl = slot - delay[ln]  # src % H, as delay < H
+                if sl < 0:
+                    sl += H
             t = tails_l[ln]
             h = heads_l[ln]
             r2 = 0.0
