@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog, minimize
 
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.multirotor_ticks import allocate_one
 from tracking import QuadrotorParams
 from tracking.allocation import Allocator

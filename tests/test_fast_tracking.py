@@ -21,7 +21,7 @@ import pytest
 import testbed.plants.vehicles.multirotor_ticks as multirotor_ticks
 import testbed.plants.vehicles.ticks as fast_tracking
 from testbed.api import run as run_scenario
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
 from testbed.plants.vehicles.world import World, build_world
 from tracking import (

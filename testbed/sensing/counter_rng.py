@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from guidance.graph import FloatArray
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 
 GOLDEN = 0x9E3779B97F4A7C15
 M1 = 0xBF58476D1CE4E5B9

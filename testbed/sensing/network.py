@@ -22,9 +22,9 @@ import numpy as np
 
 from guidance.graph import FloatArray, Graph
 from guidance.views import View
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.sensing.counter_rng import normals, stream_key, uniform_at
-from testbed.sensing.kernels import net_tick_kernel, sampled_steps_kernel
+from testbed.sensing.kernels import net_tick_kernel
 from testbed.sensing.links import Links
 
 EVENTS_CAP = 4096  # range events kept per kernel call before they are read out
@@ -183,16 +183,6 @@ class Network:
         for j, row, now_in in self.events_buf[:min(count, EVENTS_CAP)].tolist():
             self._event(j, row, bool(now_in))
         self.stats[4] = 0.0
-
-    # --- whole runs of the ideal plant ----------------------------------------------------------
-
-    def sampled_steps(self, p: FloatArray, v: FloatArray, s: FloatArray, u_held: FloatArray, ds_held: FloatArray,
-                      dt: float, nsteps: int, step0: int, k: int, trace: FloatArray, law_args: tuple[Any, ...],
-                      scratch: tuple[FloatArray, ...]) -> None:
-        """``nsteps`` compiled steps of the held-input ideal plant (see :mod:`testbed.sensing.kernels`)."""
-        sampled_steps_kernel(p, v, s, u_held, ds_held, dt, nsteps, step0, k, trace, self.state_args(),
-                             law_args, *scratch)
-        self.read_events()
 
     # --- what a run reports ---------------------------------------------------------------------
 

@@ -32,14 +32,11 @@ from guidance.laws import (
     VelocityEstimatorLaw,
 )
 from guidance.views import View
+from testbed.jit import HAVE_NUMBA
 from testbed.metrics.trace import update
 
-try:
+if HAVE_NUMBA:
     import numba
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without the dependency
-    HAVE_NUMBA = False
 
 GRADIENT, EST_VELOCITY, EST_GAIN, MOTION = 0, 1, 2, 3
 KERNEL_CODES: dict[type, int] = {

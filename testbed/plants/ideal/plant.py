@@ -7,9 +7,10 @@ import numpy as np
 
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Law
+from testbed.jit import HAVE_NUMBA
 from testbed.metrics.trace import ErrorTrace
 from testbed.plants.ideal.integrators import AdaptiveIntegrator, IntegratorName, rk4_steps, semi_implicit_steps
-from testbed.plants.ideal.kernels import HAVE_NUMBA, ErrorObserver, KernelLaw, fast_rates, kernel_law, step_kernel
+from testbed.plants.ideal.kernels import ErrorObserver, KernelLaw, fast_rates, kernel_law, step_kernel
 
 
 def compiled_form(law: Law, integrator: str, backend: str) -> KernelLaw | None:

@@ -16,6 +16,7 @@ from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Law, PerAgentLaw
 from testbed.metrics.trace import ErrorTrace
 from testbed.plants.ideal.kernels import ErrorObserver, RatesFn, ViewRates
+from testbed.plants.ideal.sampled_kernel import sampled_steps_kernel
 from testbed.sensing.network import Network
 
 
@@ -62,8 +63,10 @@ class SampledIdealPlant:
     def advance_to(self, step: int) -> None:
         dt, k = self.dt, self.k
         if self._law_args is not None and step > self.steps:
-            self.network.sampled_steps(self.p, self.v, self.s, self.u, self.ds, dt, step - self.steps, self.steps, k,
-                                       self.trace.buf, self._law_args, self._scratch)
+            # the whole stretch in one compiled call, the network ticking inside it
+            sampled_steps_kernel(self.p, self.v, self.s, self.u, self.ds, dt, step - self.steps, self.steps, k,
+                                 self.trace.buf, self.network.state_args(), self._law_args, *self._scratch)
+            self.network.read_events()
             self.steps = step
             return
         order2 = self.law.order == 2

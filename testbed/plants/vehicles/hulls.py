@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from tracking.cybership import CyberShipParams, ThrusterLayout
 
 if HAVE_NUMBA:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 import tracking as tr
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.rotors import quat_rot
 from tracking.allocation import Allocator
 from tracking.quadrotor import COLLECTIVE_MIN_COS, GeometricController

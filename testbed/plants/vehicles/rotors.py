@@ -31,7 +31,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.hulls import HullAgent, hull_arrays, hull_wrench, hull_wrench_py
 from tracking.multirotor import GROUND_EFFECT_MIN_HEIGHT, JET_SPREADING_RATE, MultirotorParams
 

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 import tracking as tr
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.multirotor_ticks import MultirotorTick, accumulate, limit_thrust, make_multirotor_tick
 from testbed.plants.vehicles.vessel_ticks import VesselTick, make_vessel_tick
 from testbed.plants.vehicles.world import World

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 import tracking as tr
-from testbed.plants.ideal.kernels import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA
 from testbed.plants.vehicles.world import World
 from tracking.thrusters import free_set_inverses, null_vector
 
