@@ -3,6 +3,8 @@ has a numpy reference, so the package imports (and its references run) without i
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 try:
     import numba  # noqa: F401  (imported for its presence)
 
@@ -10,4 +12,15 @@ try:
 except ImportError:  # pragma: no cover - exercised only without the dependency
     HAVE_NUMBA = False
 
-__all__ = ["HAVE_NUMBA"]
+
+
+def needs_numba(what: str) -> Callable[..., None]:
+    """The stand-in for a compiled kernel where numba is missing: calling it says what needs numba."""
+
+    def missing(*args: object) -> None:
+        raise RuntimeError(f"{what}: numba is not installed")
+
+    return missing
+
+
+__all__ = ["HAVE_NUMBA", "needs_numba"]

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from guidance.graph import FloatArray
-from testbed.jit import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA, needs_numba
 
 GOLDEN = 0x9E3779B97F4A7C15
 M1 = 0xBF58476D1CE4E5B9
@@ -190,7 +190,4 @@ if HAVE_NUMBA:
     normals_into: Callable[..., Any] = _normals_into
 else:  # pragma: no cover - exercised only without the dependency
 
-    def _needs_numba(*args: object) -> None:
-        raise RuntimeError("the compiled draws need numba")
-
-    uniform_one = normals_into = _needs_numba
+    uniform_one = normals_into = needs_numba("the compiled draws")

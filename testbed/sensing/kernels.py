@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from testbed.jit import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA, needs_numba
 from testbed.sensing.counter_rng import normals_into, uniform_one
 
 if HAVE_NUMBA:
@@ -122,7 +122,4 @@ if HAVE_NUMBA:
     net_tick_kernel: Callable[..., None] = _net_tick
 else:  # pragma: no cover - exercised only without the dependency
 
-    def _needs_numba(*args: object) -> None:
-        raise RuntimeError("the compiled network needs numba")
-
-    net_tick_kernel = _needs_numba
+    net_tick_kernel = needs_numba("the compiled network")

@@ -32,7 +32,7 @@ from guidance.laws import (
     VelocityEstimatorLaw,
 )
 from guidance.views import View
-from testbed.jit import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA, needs_numba
 from testbed.metrics.trace import update
 
 if HAVE_NUMBA:
@@ -320,10 +320,7 @@ if HAVE_NUMBA:
     rates_samples_kernel: Callable[..., None] = _rates_samples
 else:  # pragma: no cover - exercised only without the dependency
 
-    def _needs_numba(*args: Any) -> None:
-        raise RuntimeError("the compiled kernels need numba")
-
-    rates_kernel = rates_view_kernel = trace_observe = rates_samples_kernel = _needs_numba
+    rates_kernel = rates_view_kernel = trace_observe = rates_samples_kernel = needs_numba("the compiled kernels")
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from testbed.jit import HAVE_NUMBA
+from testbed.jit import HAVE_NUMBA, needs_numba
 from testbed.plants.ideal.kernels import rates_view_kernel, trace_observe
 from testbed.sensing.kernels import net_tick_kernel
 
@@ -60,7 +60,4 @@ if HAVE_NUMBA:
     sampled_steps_kernel: Callable[..., None] = _sampled_steps
 else:  # pragma: no cover - exercised only without the dependency
 
-    def _needs_numba(*args: object) -> None:
-        raise RuntimeError("the compiled held-input plant needs numba")
-
-    sampled_steps_kernel = _needs_numba
+    sampled_steps_kernel = needs_numba("the compiled held-input plant")
