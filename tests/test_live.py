@@ -6,14 +6,13 @@ import socket
 import subprocess
 import time
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 from testbed.cli.main import main
 from testbed.output import live, viewer
 from testbed.output.recording.reader import time_range
-from tests.test_viewer_screenshot import needs_viewer
+from tests.display import needs_viewer, without_display
 
 RUN = ["run", "paper/tetra-motion", "--set", "sim.duration=1", "--quiet", "--force"]
 
@@ -35,14 +34,7 @@ def test_a_bad_address_is_an_input_error(tmp_path: Path, capsys: pytest.CaptureF
 
 def test_without_a_display_live_runs_headless_and_says_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                           capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    monkeypatch.setattr(viewer.sys, "platform", "linux")
-
-    def no_viewer(*args: Any, **kwargs: Any) -> None:
-        raise AssertionError("no viewer may start without a display")
-
-    monkeypatch.setattr(live.subprocess, "Popen", no_viewer)
+    without_display(monkeypatch, live)
     out = tmp_path / "r"
     assert main([*RUN, "--out", str(out), "--live"]) in (0, 1)  # 1 s is too short for the expectations
     assert "no display" in capsys.readouterr().err

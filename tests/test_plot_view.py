@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +10,7 @@ import pytest
 from testbed.api import run as run_scenario
 from testbed.cli.main import main
 from testbed.output import viewer
+from tests.display import needs_viewer, without_display
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -72,14 +71,7 @@ def test_plot_without_matplotlib(runs: dict[str, Path], monkeypatch: pytest.Monk
 
 def test_view_without_display_prints_the_headless_command(runs: dict[str, Path], monkeypatch: pytest.MonkeyPatch,
                                                           capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    monkeypatch.setattr(viewer.sys, "platform", "linux")
-
-    def no_viewer(*args: Any, **kwargs: Any) -> None:
-        raise AssertionError("no viewer may start without a display")
-
-    monkeypatch.setattr(viewer.subprocess, "Popen", no_viewer)
+    without_display(monkeypatch, viewer)
     assert main(["view", str(runs["motion"])]) == 0
     out = capsys.readouterr().out
     assert "No display" in out
@@ -118,16 +110,7 @@ def test_view_bad_path(kind: str, tmp_path: Path, capsys: pytest.CaptureFixture[
     assert "error" in err and str(path) in err
 
 
-def _can_screenshot() -> bool:
-    if shutil.which("vulkaninfo") is None and not Path("/usr/share/vulkan/icd.d").is_dir():
-        return False
-    try:
-        return subprocess.run([*viewer.rerun_command(), "--version"], capture_output=True, timeout=60).returncode == 0
-    except OSError:
-        return False
-
-
-@pytest.mark.skipif(not _can_screenshot(), reason="needs the rerun program and a Vulkan driver (mesa-vulkan-drivers)")
+@needs_viewer
 def test_view_screenshot(runs: dict[str, Path], tmp_path: Path) -> None:
     png = tmp_path / "shot.png"
     assert main(["view", str(runs["motion"]), "--screenshot", str(png), "--window-size", "640x360"]) == 0

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -11,21 +9,11 @@ import pytest
 from testbed.api import run as run_scenario
 from testbed.output import viewer
 from testbed.output.recording.reader import time_range
+from tests.display import needs_viewer
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def can_screenshot() -> bool:
-    if shutil.which("vulkaninfo") is None and not Path("/usr/share/vulkan/icd.d").is_dir():
-        return False
-    try:
-        return subprocess.run([*viewer.rerun_command(), "--version"], capture_output=True, timeout=60).returncode == 0
-    except OSError:
-        return False
-
-
-needs_viewer = pytest.mark.skipif(not can_screenshot(),
-                                  reason="needs the rerun program and a Vulkan driver (mesa-vulkan-drivers)")
 
 
 @pytest.fixture(scope="module")
