@@ -139,20 +139,21 @@ def test_heading_errors_keep_the_gradient_equilibrium_and_move_the_motion_one() 
 # --- the network ---------------------------------------------------------------------------------
 
 
-def _network(sets: list[str], compiled: bool) -> tuple[Network, np.random.Generator]:
-    b = build(load(f"{NET}/dropout-30.yaml", ["expect=[]", *sets]))
+def _network(sets: list[str], compiled: bool, scenario: str = "dropout-30") -> tuple[Network, np.random.Generator]:
+    b = build(load(f"{NET}/{scenario}.yaml", ["expect=[]", *sets]))
     assert b.links is not None
     rng = np.random.default_rng(5)
     return Network(b.links, b.formation.graph, b.p0, np.random.default_rng(11), compiled=compiled), rng
 
 
-def test_compiled_network_equals_the_numpy_network() -> None:
+@pytest.mark.parametrize("scenario", ["dropout-30", "range-loses-edge"])  # 3D and 2D
+def test_compiled_network_equals_the_numpy_network(scenario: str) -> None:
     sets = ["sensing.latency={uniform: [0.0, 0.05]}", "sensing.dropout=0.4", "sensing.position_noise=0.01",
             "sensing.velocity_noise=0.02", "sensing.range=2.3", "sensing.range_bias=[0.01, 0, -0.02, 0]",
             "sensing.heading_error=[0.1, -0.05, 0, 0.2]", "sensing.rate=100", "sensing.clock.rate=250",
             "sensing.clock.jitter=0.004", "sensing.clock.random_phase=true"]
-    ref, rng = _network(sets, compiled=False)
-    fast, _ = _network(sets, compiled=True)
+    ref, rng = _network(sets, compiled=False, scenario=scenario)
+    fast, _ = _network(sets, compiled=True, scenario=scenario)
     p = ref.hist[0].copy()
     for j in range(400):
         p = p + rng.normal(0, 0.02, p.shape)
@@ -161,7 +162,10 @@ def test_compiled_network_equals_the_numpy_network() -> None:
         for x, y in ((a.z_tail, b.z_tail), (a.z_head, b.z_head), (a.v, b.v), (a.seen_tail, b.seen_tail)):
             np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-14)
         np.testing.assert_array_equal(ref.fired, fast.fired)
-    assert ref.summary() == fast.summary()
+    a_sum, b_sum = ref.summary(), fast.summary()
+    # ages are fractional ticks (the uniform latency): their sums differ in the order of addition
+    assert a_sum.pop("mean_age") == pytest.approx(b_sum.pop("mean_age"), rel=1e-12)
+    assert a_sum == b_sum
     assert ref.summary()["lost_edges"]  # the range mattered
     assert 0.0 < ref.summary()["delivered_fraction"] < 0.6  # at most the 60% the dropout lets through
 
@@ -211,10 +215,14 @@ def test_dropout_delivers_its_fraction() -> None:
 # --- runs ----------------------------------------------------------------------------------------
 
 
-def test_the_compiled_sampled_plant_equals_the_numpy_one() -> None:
+@pytest.mark.parametrize("clock", [250, 5])  # 5 Hz: measurements wait longer than the buffer's margin
+def test_the_compiled_sampled_plant_equals_the_numpy_one(clock: int) -> None:
+    """The compiled plant makes a measurement when its agent next uses it (or before its truth
+    leaves the buffer); the numpy one at once: the same states."""
     ref = "vehicles/tetra-point-mass-estimator"
-    sets = ["plant=ideal", "expect=[]", "sim.duration=2", "sensing.latency=0.02", "sensing.dropout=0.2",
-            "sensing.heading_error=0.05", "sensing.clock.rate=250", "sensing.clock.random_phase=true"]
+    sets = ["plant=ideal", "expect=[]", "sim.duration=2", "sensing.latency={uniform: [0.01, 0.03]}",
+            "sensing.dropout=0.2", "sensing.position_noise=0.01", "sensing.heading_error=0.05",
+            f"sensing.clock.rate={clock}", "sensing.clock.random_phase=true"]
     fast = plant_of(build(load(ref, sets)))
     slow = plant_of(build(load(ref, sets)))
     slow._law_args = None  # type: ignore[attr-defined]  # the per-step numpy path

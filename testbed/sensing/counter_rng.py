@@ -82,8 +82,9 @@ def _scalar(jit: Callable[[Any], Any], jit_slow: Callable[[Any], Any]) -> tuple[
     def hz32(key: np.uint64, c: np.uint64) -> np.int64:
         return np.int64(bits_(key, c) >> np.uint64(32)) - np.int64(2147483648)
 
-    def normal(key: np.uint64, g: np.uint64, hz: np.int64, kn: np.ndarray, wn: FloatArray, fn: FloatArray) -> float:
+    def normal(key: np.uint64, g: np.uint64, hz: np.int64) -> float:
         """Normal number g whose first draw hz was rejected: the ziggurat's loop within g's slot."""
+        kn, wn, fn = KN, WN, FN
         key = key ^ np.uint64(SALT)
         c = g * np.uint64(SLOT)
         end = c + np.uint64(SLOT - 2)
@@ -153,21 +154,22 @@ def normals(key: int, j: int, width: int, items: np.ndarray, m: int) -> FloatArr
         with np.errstate(over="ignore"):
             k = np.uint64(key)
             for x in slow.tolist():
-                flat[x] = _normal_py(k, g[x], hzf[x], KN, WN, FN)
+                flat[x] = _normal_py(k, g[x], hzf[x])
     return out
 
 
 if HAVE_NUMBA:
     import numba
 
-    _bits_nb, _unit_nb, _normal_nb = _scalar(numba.njit(inline="always"), numba.njit)
+    # plain compiled functions: LLVM inlines the small ones (numba's own IR inlining makes slower code)
+    _bits_nb, _unit_nb, _normal_nb = _scalar(numba.njit, numba.njit)
 
-    @numba.njit(cache=True, inline="always")
+    @numba.njit(cache=True)
     def _uniform_one(key, j, width, i):  # type: ignore[no-untyped-def]
         """The uniform of item i at tick j (as :func:`uniform_at`)."""
         return _unit_nb(key, np.uint64(j) * np.uint64(width) + np.uint64(i))
 
-    @numba.njit(cache=True, inline="always")
+    @numba.njit(cache=True)
     def _normals_into(key, j, width, i, m, out):  # type: ignore[no-untyped-def]
         """out[:m] = the standard normals of item i at tick j (as :func:`normals`)."""
         row = np.uint64(j) * np.uint64(width) + np.uint64(i)
@@ -184,7 +186,7 @@ if HAVE_NUMBA:
                 if abs(hz) < KN[iz]:
                     out[d] = float(hz) * WN[iz]
                 else:
-                    out[d] = _normal_nb(key, row * np.uint64(m) + np.uint64(d), hz, KN, WN, FN)
+                    out[d] = _normal_nb(key, row * np.uint64(m) + np.uint64(d), hz)
 
     uniform_one: Callable[..., Any] = _uniform_one
     normals_into: Callable[..., Any] = _normals_into

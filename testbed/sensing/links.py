@@ -29,7 +29,8 @@ class Links:
     """Per-link (2E,) and per-agent (n,) sensing, in base ticks of ``tick`` s.
 
     measurer, edge: (2E,) the measuring agent and the edge of each link. period: (2E,) base ticks
-    between measurements. delay: (2E,) base ticks of latency. dropout, noise (m), range (m): (2E,).
+    between measurements. delay (2E,) int and delay_frac (2E,) in [0, 1): the latency in base
+    ticks, delay + delay_frac. dropout, noise (m), range (m): (2E,).
     velocity_noise (m/s), bias (m), heading (rad): (n,). clock_period, phase (n,) base ticks;
     jitter: base ticks (uniform integer in [-jitter, jitter] per period).
     """
@@ -39,6 +40,7 @@ class Links:
     edge: IntArray
     period: IntArray
     delay: IntArray
+    delay_frac: FloatArray
     dropout: FloatArray
     noise: FloatArray
     range: FloatArray
@@ -86,6 +88,15 @@ def _ticks(period: float, tick: float, what: str, field: str, dt: float) -> int:
         raise InputError(f"the {what} period {period:g} s is not a whole number of guidance periods "
                          f"({tick:g} s)", field=field)
     return round(k)
+
+
+def split_ticks(x: FloatArray, tol: float = 1e-9) -> tuple[IntArray, FloatArray]:
+    """Latencies x (k,) in ticks as whole ticks (int64) and a fraction in [0, 1): within ``tol``
+    of a whole number the fraction is 0 (0.1 s is 50 ticks of 2 ms, not 49.999...)."""
+    whole = np.floor(x + tol)
+    frac = x - whole
+    frac[frac < tol] = 0.0
+    return whole.astype(np.int64), frac
 
 
 def _latency(value: float | UniformLatency, count: int, rng: np.random.Generator) -> FloatArray:
@@ -196,7 +207,8 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
     phase = np.rint(phase_s / tick).astype(np.int64)
     if c.random_phase:
         phase = phase + rng.integers(0, clock_period)
-    return Links(tick=tick, measurer=measurer, edge=edge, period=period,
-                 delay=np.rint(latency / tick).astype(np.int64), dropout=dropout, noise=noise, range=rng_range,
-                 velocity_noise=vel_noise, bias=bias, heading=heading, clock_period=clock_period, phase=phase,
+    delay, frac = split_ticks(latency / tick)
+    return Links(tick=tick, measurer=measurer, edge=edge, period=period, delay=delay, delay_frac=frac,
+                 dropout=dropout, noise=noise, range=rng_range, velocity_noise=vel_noise, bias=bias, heading=heading,
+                 clock_period=clock_period, phase=phase,
                  jitter=round(c.jitter / tick), record_agent=spec.record_agent - 1)

@@ -1,8 +1,8 @@
 """The network at run time: what each agent has measured of its edges, tick by tick.
 
-At every base tick the true positions are pushed into a ring buffer of the last ``max(delay)+1``
-ticks. A link due to measure (every ``period`` ticks) reads the relative position its latency
-ago (before the start: the initial state, as if the formation had rested there); out of range
+At every base tick the true positions are pushed into a ring buffer. A link due to measure (every
+``period`` ticks) reads the relative position its latency ago, linear between the two base ticks
+around that time (before the start: the initial state, as if the formation had rested there); out of range
 the edge is lost to it (its term drops out until it is back in range); otherwise the
 measurement is dropped with probability ``dropout`` (the last one held, its age growing) or
 delivered: biased in range, rotated by the measurer's heading error, plus noise. The agents
@@ -24,10 +24,11 @@ from guidance.graph import FloatArray, Graph
 from guidance.views import View
 from testbed.jit import HAVE_NUMBA
 from testbed.sensing.counter_rng import normals, stream_key, uniform_at
-from testbed.sensing.kernels import net_tick_kernel
+from testbed.sensing.kernels import NONE, flush_kernel, net_tick_kernel
 from testbed.sensing.links import Links
 
 EVENTS_CAP = 4096  # range events kept per kernel call before they are read out
+MAX_WAIT = 64  # base ticks a delivered measurement may wait for its agent's clock before it is made
 
 
 def rotation(heading: FloatArray, m: int) -> FloatArray:
@@ -61,15 +62,23 @@ class Network:
         self.heads = np.asarray(graph.heads, dtype=np.int64)
         self.link_tail = np.concatenate([self.tails, self.tails])
         self.link_head = np.concatenate([self.heads, self.heads])
-        self.H = int(links.delay.max(initial=0)) + 1
+        # a delivered measurement waits at most `gap` ticks to be made (its agent's next clock
+        # tick, usually): the buffer keeps the truth that long beyond the latency
+        self.gap = int(min(links.clock_period.max(initial=1) + links.jitter, MAX_WAIT))
+        self.H = int(links.delay.max(initial=0)) + self.gap + 2
         self.hist = np.repeat(np.asarray(p0, dtype=np.float64)[None], self.H, axis=0)
         self.held = np.zeros((2 * E, m))
         self.seen = np.zeros(2 * E)
-        self.info_tick = np.full(2 * E, -1, dtype=np.int64)  # tick of the truth behind the held value
+        self.src = np.full(2 * E, NONE, dtype=np.int64)  # tick j - delay of the truth behind each held value
+        self.pending = np.full(2 * E, NONE, dtype=np.int64)  # compiled path: delivered, not yet made
+        self._last = np.zeros(1, dtype=np.int64)  # the latest tick the compiled path saw
         self.in_range = np.ones(2 * E, dtype=bool)
         heading = links.heading[links.measurer]
         self.hc, self.hs = np.cos(heading), np.sin(heading)
         self.link_bias = links.bias[links.measurer].astype(np.float64)
+        order = np.argsort(links.measurer, kind="stable")
+        self.own_links = order.astype(np.int64)
+        self.own_ptr = np.searchsorted(links.measurer[order], np.arange(n + 1)).astype(np.int64)
         self.next_tick = links.phase.astype(np.int64).copy()
         self.fired = np.zeros(n, dtype=bool)
         self.v_meas = np.zeros((n, m))
@@ -86,12 +95,15 @@ class Network:
 
     # --- state ---------------------------------------------------------------------------------
 
-    def state_args(self) -> tuple[Any, ...]:
+    def state_args(self) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...]]:
+        """(state, links, acc) as :mod:`testbed.sensing.kernels` takes them."""
         L = self.links
-        return (self.hist, self.held, self.seen, self.info_tick, self.in_range, self.next_tick, self.fired,
-                self.v_meas, self.link_tail, self.link_head, L.period, L.delay, L.dropout, L.noise, L.range,
-                self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period, L.jitter, self.keys,
-                self.work, self.stats, self.events_buf)
+        state = (self.hist, self.held, self.seen, self.src, self.in_range, self.next_tick, self.fired,
+                 self.v_meas, self.pending, self._last)
+        links = (self.link_tail, self.link_head, self.own_ptr, self.own_links, L.period, L.delay, L.delay_frac,
+                 L.dropout, L.noise, L.range, self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period,
+                 L.jitter, self.gap, self.keys)
+        return state, links, (self.work, self.stats, self.events_buf)
 
     # --- one tick -------------------------------------------------------------------------------
 
@@ -102,13 +114,17 @@ class Network:
     def tick(self, j: int, p: FloatArray, v: FloatArray) -> View:
         """Advance to base tick j (called once per tick, in order) and return every agent's view."""
         if self.compiled:
-            (hist, held, seen, info, in_range, next_tick, fired, vmeas, *rest) = self.state_args()
-            net_tick_kernel(j, np.ascontiguousarray(p), np.ascontiguousarray(v), hist, held, seen, info, in_range,
-                            next_tick, fired, vmeas, *rest)
-            self.read_events()
+            net_tick_kernel(j, np.ascontiguousarray(p), np.ascontiguousarray(v), *self.state_args())
+            self.sync()
         else:
             self._tick_numpy(j, p, v)
         return self.view()
+
+    def sync(self) -> None:
+        """After compiled ticks: make every measurement still pending and read the range events."""
+        if self.compiled:
+            flush_kernel(*self.state_args())
+        self.read_events()
 
     def _tick_numpy(self, j: int, p: FloatArray, v: FloatArray) -> None:
         L = self.links
@@ -117,9 +133,9 @@ class Network:
         rows = np.flatnonzero((j % L.period) == 0)
         if rows.shape[0]:
             self._measure(j, rows)
-        held = self.info_tick >= 0
+        held = self.src != NONE
         if held.any():
-            age = j - self.info_tick[held]
+            age = j - np.maximum(self.src[held] - L.delay_frac[held], 0.0)
             self.stats[2] += float(age.sum())
             self.stats[3] += age.shape[0]
             self.stats[5] = max(self.stats[5], float(age.max()))
@@ -136,16 +152,28 @@ class Network:
         if noisy.shape[0]:
             self.v_meas[noisy] += normals(int(self.keys[2]), j, n, noisy, m) * L.velocity_noise[noisy, None]
 
+    def _relative(self, j: int, rows: np.ndarray) -> FloatArray:
+        """(r, m) relative positions each link in ``rows`` sees at tick j: the truth its latency
+        ago, linear between the two base ticks around that time."""
+        L = self.links
+        r = np.arange(rows.shape[0])
+        tail, head = self.link_tail[rows], self.link_head[rows]
+        hi = self.hist[(j - L.delay[rows]) % self.H]  # (r, n, m); before the start: the initial state
+        z = hi[r, tail] - hi[r, head]
+        fr = np.flatnonzero(L.delay_frac[rows] != 0.0)
+        if fr.shape[0]:
+            lo = self.hist[(j - L.delay[rows[fr]] - 1) % self.H]
+            q = np.arange(fr.shape[0])
+            z[fr] += L.delay_frac[rows[fr], None] * ((lo[q, tail[fr]] - lo[q, head[fr]]) - z[fr])
+        return np.asarray(z, dtype=np.float64)
+
     def _measure(self, j: int, rows: np.ndarray) -> None:
         L = self.links
         E2 = 2 * self.E
-        src = np.maximum(j - L.delay[rows], 0)
-        past = self.hist[src % self.H]  # (r, n, m): the state each due link sees
-        r = np.arange(rows.shape[0])
-        z = past[r, self.link_tail[rows]] - past[r, self.link_head[rows]]
+        z = self._relative(j, rows)
         self.stats[0] += rows.shape[0]
         dist = np.sqrt(np.einsum("ij,ij->i", z, z))
-        inside = dist <= L.range[rows]
+        inside = np.isinf(L.range[rows]) | (dist <= L.range[rows])
         changed = inside != self.in_range[rows]
         for row, now_in in zip(rows[changed].tolist(), inside[changed].tolist(), strict=True):  # rare: events only
             self._event(j, row, now_in)
@@ -153,12 +181,12 @@ class Network:
         lost = rows[~inside]
         self.seen[lost] = 0.0
         self.held[lost] = 0.0
-        self.info_tick[lost] = -1
+        self.src[lost] = NONE
         ok = inside.copy()
         lossy = np.flatnonzero(inside & (L.dropout[rows] > 0))
         if lossy.shape[0]:
             ok[lossy] = uniform_at(int(self.keys[0]), j, E2, rows[lossy]) >= L.dropout[rows[lossy]]
-        rows, z, src, dist = rows[ok], z[ok], src[ok], dist[ok]
+        rows, z, dist = rows[ok], z[ok], dist[ok]
         z = z * (1.0 + self.link_bias[rows] / np.maximum(dist, 1e-300))[:, None]
         c, s = self.hc[rows], self.hs[rows]
         x, y = c * z[:, 0] - s * z[:, 1], s * z[:, 0] + c * z[:, 1]
@@ -168,7 +196,7 @@ class Network:
             z[noisy] += normals(int(self.keys[1]), j, E2, rows[noisy], self.m) * L.noise[rows[noisy], None]
         self.held[rows] = z
         self.seen[rows] = 1.0
-        self.info_tick[rows] = src
+        self.src[rows] = j - L.delay[rows]
         self.stats[1] += rows.shape[0]
 
     def _event(self, j: int, row: int, now_in: bool) -> None:
@@ -180,7 +208,9 @@ class Network:
         count = int(self.stats[4])
         if count == 0:
             return
-        for j, row, now_in in self.events_buf[:min(count, EVENTS_CAP)].tolist():
+        rows = self.events_buf[:min(count, EVENTS_CAP)]
+        rows = rows[np.lexsort((rows[:, 1], rows[:, 0]))]  # by tick, then link, as the numpy path finds them
+        for j, row, now_in in rows.tolist():
             self._event(j, row, bool(now_in))
         self.stats[4] = 0.0
 

@@ -285,34 +285,41 @@ if HAVE_NUMBA:
 
 
     @numba.njit(cache=True, fastmath=False)
-    def _rates_view(zt, zh, v, s, seen_t, seen_h, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At,  # type: ignore[no-untyped-def]
-                    Ah, out, ds):
-        """``rates_view`` of the built-in laws: each end's output terms from the z it measured."""
+    def _rates_view(zt, zh, v, s, seen_t, seen_h, active, k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa,  # type: ignore[no-untyped-def]
+                    sign, At, Ah, out, ds):
+        """``rates_view`` of the built-in laws: each end's output terms from the z it measured,
+        for the agents with ``active`` (n,) set (the others' rows of ``out`` and their edges'
+        ``ds`` are left as they were)."""
         n, m = v.shape
         for i in range(n):
-            for d in range(m):
-                out[i, d] = -c1 * v[i, d] if k_order == 2 else 0.0
+            if active[i]:
+                for d in range(m):
+                    out[i, d] = -c1 * v[i, d] if k_order == 2 else 0.0
         for k in range(tails.shape[0]):
             t = tails[k]
             h = heads[k]
-            st = seen_t[k]
-            zt2 = 0.0
-            zh2 = 0.0
-            for d in range(m):
-                zt2 += zt[k, d] * zt[k, d]
-                zh2 += zh[k, d] * zh[k, d]
-            e_tail = (zt2 - d2h[k] + mu[k]) * st
-            e_head = (zh2 - d2h[k]) * seen_h[k]
-            e_used = e_tail - s[k] * st if (k_code == EST_VELOCITY or k_code == EST_GAIN) else e_tail
-            zv = 0.0
-            for d in range(m):
-                out[t, d] += -c2 * zt[k, d] * e_used + At[k] * zt[k, d]
-                out[h, d] += c2 * zh[k, d] * e_head + Ah[k] * zh[k, d]
-                zv += zt[k, d] * v[t, d]
-            if k_code == EST_VELOCITY:
-                ds[k] = sign * zv
-            elif k_code == EST_GAIN:
-                ds[k] = kappa * (e_tail - s[k]) * st
+            if active[t]:
+                st = seen_t[k]
+                zt2 = 0.0
+                for d in range(m):
+                    zt2 += zt[k, d] * zt[k, d]
+                e_tail = (zt2 - d2h[k] + mu[k]) * st
+                e_used = e_tail - s[k] * st if (k_code == EST_VELOCITY or k_code == EST_GAIN) else e_tail
+                zv = 0.0
+                for d in range(m):
+                    out[t, d] += -c2 * zt[k, d] * e_used + At[k] * zt[k, d]
+                    zv += zt[k, d] * v[t, d]
+                if k_code == EST_VELOCITY:
+                    ds[k] = sign * zv
+                elif k_code == EST_GAIN:
+                    ds[k] = kappa * (e_tail - s[k]) * st
+            if active[h]:
+                zh2 = 0.0
+                for d in range(m):
+                    zh2 += zh[k, d] * zh[k, d]
+                e_head = (zh2 - d2h[k]) * seen_h[k]
+                for d in range(m):
+                    out[h, d] += c2 * zh[k, d] * e_head + Ah[k] * zh[k, d]
 
     rates_kernel: Callable[..., None] = _rates
     trace_observe: Callable[..., None] = _observe
@@ -374,8 +381,9 @@ class ViewRates:
         u = np.empty_like(view.v)
         ds = np.zeros_like(s)
         c = np.ascontiguousarray
+        everyone = np.ones(u.shape[0], dtype=np.bool_)
         rates_view_kernel(c(view.z_tail), c(view.z_head), c(view.v), c(s), c(view.seen_tail), c(view.seen_head),
-                          *self.kernel.args, u, ds)
+                          everyone, *self.kernel.args, u, ds)
         return u, ds
 
 

@@ -66,7 +66,7 @@ class SampledIdealPlant:
             # the whole stretch in one compiled call, the network ticking inside it
             sampled_steps_kernel(self.p, self.v, self.s, self.u, self.ds, dt, step - self.steps, self.steps, k,
                                  self.trace.buf, self.network.state_args(), self._law_args, *self._scratch)
-            self.network.read_events()
+            self.network.sync()
             self.steps = step
             return
         order2 = self.law.order == 2

@@ -17,10 +17,11 @@ if HAVE_NUMBA:
 
     @numba.njit(cache=True)
     def _sampled_steps(p, v, s, uh, dsh, dt, nsteps, step0, k, trace, net, law, zt, zh, ut, ds):  # type: ignore[no-untyped-def]
-        """``nsteps`` exact held-input steps from step ``step0``, the network ticking every ``k``
-        steps."""
-        (hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l, period, delay, dropout, noise,
-         reach, bias, hc, hs, vel_noise, clock_period, jitter, keys, work, stats, events) = net
+        """``nsteps`` exact held-input steps from step ``step0``, the network (``net``: the
+        (state, links, acc) of :func:`net_tick_kernel`) ticking every ``k`` steps; only the agents
+        whose clock fires evaluate the law."""
+        state, links, acc = net
+        held, seen, vmeas, fired = state[1], state[2], state[7], state[6]
         (k_code, k_order, tails, heads, d2h, mu, c1, c2, kappa, sign, At, Ah) = law
         n, m = p.shape
         E = tails.shape[0]
@@ -39,12 +40,9 @@ if HAVE_NUMBA:
             step = step0 + it + 1
             trace_observe(p, tails, heads, d2h, trace, step)
             if step % k == 0:
-                j = step // k
-                net_tick_kernel(j, p, v, hist, held, seen, info, in_range, next_tick, fired, vmeas, tails_l, heads_l,
-                          period, delay, dropout, noise, reach, bias, hc, hs, vel_noise, clock_period, jitter,
-                          keys, work, stats, events)
-                rates_view_kernel(held[:E], held[E:], vmeas, s, seen[:E], seen[E:], k_code, k_order, tails, heads,
-                                  d2h, mu, c1, c2, kappa, sign, At, Ah, ut, ds)
+                net_tick_kernel(step // k, p, v, state, links, acc)
+                rates_view_kernel(held[:E], held[E:], vmeas, s, seen[:E], seen[E:], fired, k_code, k_order, tails,
+                                  heads, d2h, mu, c1, c2, kappa, sign, At, Ah, ut, ds)
                 for i in range(n):
                     if fired[i]:
                         for d in range(m):
