@@ -12,7 +12,8 @@ with the accelerometer noise entering as an acceleration and the fix measuring p
 and axis has the same noise, so the covariance P (3, 3) and the gain are shared and the states
 (n, d, 3) advance in a few vectorised operations: no loop over agents. The filter does not model
 the IMU delay (it is a lag it leaves to the fixes to correct), nor the gyro bias (the gyro goes
-to the attitude loop as it reads).
+to the attitude loop as it reads). A surface vessel (no heave, roll or pitch) uses d = 2 world
+axes and its yaw-rate gyro only.
 """
 
 from __future__ import annotations
@@ -110,18 +111,22 @@ class OwnStateFilter:
 class Imu:
     """The IMU's readings of n agents: a ring of past true values gives the delay (in ticks).
 
-    ``read(a_true, w_true)``: (n, 3) world acceleration and body angular velocity -> the readings.
+    ``read(a_true, w_true)``: world acceleration (n, len(accel_axes)) and body angular velocity
+    (n, len(gyro_axes)) -> the readings. The axes pick what the vehicle's state has: all three for
+    a flying vehicle, (x, y) of the accelerometer and the yaw (z) gyro for a surface vessel; the
+    biases are taken on those axes.
     """
 
-    def __init__(self, n: int, imu: ImuParams, delay_ticks: int, rng: np.random.Generator):
+    def __init__(self, n: int, imu: ImuParams, delay_ticks: int, rng: np.random.Generator,
+                 accel_axes: tuple[int, ...] = (0, 1, 2), gyro_axes: tuple[int, ...] = (0, 1, 2)):
         self.params, self.rng = imu, rng
         self.k = delay_ticks
-        self._acc = np.zeros((delay_ticks + 1, n, 3))
-        self._gyro = np.zeros((delay_ticks + 1, n, 3))
+        self._acc = np.zeros((delay_ticks + 1, n, len(accel_axes)))
+        self._gyro = np.zeros((delay_ticks + 1, n, len(gyro_axes)))
         self._i = 0
         self._filled = False
-        self.a_bias = np.asarray(imu.accel_bias, dtype=np.float64)
-        self.w_bias = np.asarray(imu.gyro_bias, dtype=np.float64)
+        self.a_bias = np.asarray(imu.accel_bias, dtype=np.float64)[list(accel_axes)]
+        self.w_bias = np.asarray(imu.gyro_bias, dtype=np.float64)[list(gyro_axes)]
 
     def read(self, a_true: FloatArray, w_true: FloatArray) -> tuple[FloatArray, FloatArray]:
         if not self._filled:  # before the first reading ages, the IMU reads the first value

@@ -65,9 +65,14 @@ def own_state_config(spec: VehicleSpec, field: str, kind: Any, dt: float, period
     os = spec.own_state
     if os is None or os.source == "truth":
         return None
-    if not kind.flying:
-        raise InputError(f"an estimated own state is for flying vehicles; a {spec.vehicle} reads the truth",
-                         field=f"{field}.own_state.source")
+    if not kind.flying:  # a vessel: the filter runs on x and y, the gyro reads the yaw rate
+        if os.imu.accel_bias[2] != 0.0:
+            raise InputError(f"a {spec.vehicle} has no vertical motion: its filter runs on x and y, so the "
+                             "accelerometer's z bias is never read; set it to 0",
+                             field=f"{field}.own_state.imu.accel_bias")
+        if os.imu.gyro_bias[0] != 0.0 or os.imu.gyro_bias[1] != 0.0:
+            raise InputError(f"a {spec.vehicle} neither rolls nor pitches: only the yaw-rate gyro (z) is read, so "
+                             "the roll and pitch biases must be 0", field=f"{field}.own_state.imu.gyro_bias")
     fix_steps = whole_steps(1 / os.fixes.rate, dt, "position fix", f"{field}.own_state.fixes.rate")
     ticks = os.imu.delay / period
     if abs(ticks - round(ticks)) > 1e-6 * max(1.0, ticks):

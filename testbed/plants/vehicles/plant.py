@@ -31,7 +31,6 @@ from testbed.plants.vehicles.own_state import GroupEstimator
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
 from testbed.plants.vehicles.world import build_world
 from testbed.sensing.network import Network
-from tracking.base import RigidBodyState
 from tracking.rotations import yaw_quat
 
 _RESET_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
@@ -276,8 +275,7 @@ class VehiclePlant:
             sub = _subset(st, rows) if len(rows) != st.position.shape[0] else st
             self.a_meas[agents] = sub.acceleration[:, :m]
             self.quat[agents] = sub.quat if hasattr(sub, "quat") else yaw_quat(sub.yaw)
-            if est is not None:  # flying vehicles only (checked when the scenario was assembled)
-                assert isinstance(sub, RigidBodyState)
+            if est is not None:
                 sub = est.estimate(sub, self.steps)
             cmd = self.command[agents]
             tracker = group.tracker
