@@ -84,13 +84,14 @@ class GroupEstimator:
                                    acceleration=a_imu - f.bias, angular_velocity=w_imu)
 
     def summary(self) -> dict[str, Any]:
-        """Per agent (n,) errors and (n, 3) bias (a vessel's z, not estimated, is NaN), with the
-        group's fix count and final standard deviations."""
+        """Per agent (n,) errors and final standard deviations (the same for the group's agents), the
+        (n, 3) bias (a vessel's z, not estimated, is NaN), and the group's fix count."""
         ticks = max(self._ticks, 1)
+        n = self._sq_p.shape[0]
         bias_err: FloatArray = np.linalg.norm(self.filter.bias - self._true_bias, axis=1)
-        bias = np.full((bias_err.shape[0], 3), np.nan)
+        bias = np.full((n, 3), np.nan)
         bias[:, :self.filter.bias.shape[1]] = self.filter.bias
         return {"position_rms_error": np.sqrt(self._sq_p / ticks), "velocity_rms_error": np.sqrt(self._sq_v / ticks),
                 "max_position_error": self._max_p, "bias": bias, "bias_error": bias_err,
-                "fixes": self.fixes, "position_std": float(np.sqrt(self.filter.P[0, 0])),
-                "bias_std": float(np.sqrt(self.filter.P[2, 2]))}
+                "fixes": self.fixes, "position_std": np.full(n, np.sqrt(self.filter.P[0, 0])),
+                "bias_std": np.full(n, np.sqrt(self.filter.P[2, 2]))}
