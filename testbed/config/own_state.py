@@ -14,11 +14,12 @@ _Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 class ImuSpec(StrictModel):
     accel_noise: NonNegFloat = Field(0.0, description="accelerometer noise, std per sample and axis [m/s^2]")
     accel_bias: _Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0],
-                              description="accelerometer bias, world frame [m/s^2]")
+                              description="accelerometer bias, world frame; z is 0 on a vessel [m/s^2]")
     accel_bias_walk: PositiveFloat = Field(1e-3, description="the filter's bias random walk [m/s^2/sqrt(s)]")
     bias_prior: PositiveFloat = Field(0.2, description="the filter's initial bias std [m/s^2]")
     gyro_noise: NonNegFloat = Field(0.0, description="gyro noise, std per sample and axis [rad/s]")
-    gyro_bias: _Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="gyro bias, body frame [rad/s]")
+    gyro_bias: _Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="gyro bias, body frame; a vessel "
+                             "reads the yaw rate (z) only [rad/s]")
     delay: NonNegFloat = Field(0.0, description="IMU latency, a whole number of tracking periods [s]")
 
 
