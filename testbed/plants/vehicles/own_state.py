@@ -36,9 +36,9 @@ class GroupEstimator:
                  rng: np.random.Generator):
         self.config = config
         n = state.n
-        self.planar = isinstance(state, PlanarState)
-        axes = (0, 1) if self.planar else (0, 1, 2)
-        self.imu = Imu(n, config.imu, config.delay_ticks, rng, axes, (2,) if self.planar else (0, 1, 2))
+        planar = isinstance(state, PlanarState)  # a vessel: x, y and the yaw-rate gyro
+        axes = (0, 1) if planar else (0, 1, 2)
+        self.imu = Imu(n, config.imu, config.delay_ticks, rng, axes, (2,) if planar else (0, 1, 2))
         self.filter = OwnStateFilter(state.position, state.velocity, period, config.imu, config.fixes)
         self.rng = rng
         self._last_fix = -1
