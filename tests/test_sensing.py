@@ -188,6 +188,26 @@ def test_latency_is_the_state_its_delay_ago_and_the_rate_holds_it() -> None:
     assert net.summary()["max_age"] == pytest.approx(0.018)
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_latency_between_ticks_reads_the_truth_in_between(compiled: bool) -> None:
+    """0.0113 s on 2 ms ticks is 5.65 ticks: agents at constant velocities are measured where they
+    were 0.0113 s ago (linear between ticks is exact for them; the start clamps to the initial
+    state), and the ages count the fraction."""
+    net, _ = _network(["sensing.dropout=0", "sensing.latency=0.0113"], compiled=compiled)
+    L = net.links
+    assert set(L.delay.tolist()) == {5} and np.allclose(L.delay_frac, 0.65)
+    p0 = net.hist[0].copy()
+    vel = np.random.default_rng(2).normal(0, 1, p0.shape)
+    g_t, g_h = net.link_tail, net.link_head
+    for j in range(30):
+        view = net.tick(j, p0 + vel * j, vel)
+        src = max(j - 5.65, 0.0)
+        z = (p0 + vel * src)[g_t] - (p0 + vel * src)[g_h]
+        np.testing.assert_allclose(np.concatenate([view.z_tail, view.z_head]), z, atol=1e-12)
+    assert net.summary()["max_age"] == pytest.approx(0.0113)
+    assert net.summary()["mean_age"] < 0.0113  # the first ticks read the start, less old
+
+
 def test_heading_rotates_what_an_agent_measures_and_keeps_the_distance() -> None:
     net, _ = _network(["sensing.dropout=0", "sensing.heading_error=[0.3, 0, 0, 0]"], compiled=True)
     p = net.hist[0]
@@ -285,3 +305,11 @@ def test_counter_based_draws_are_the_same_on_both_paths_and_standard() -> None:
     assert abs(np.mean(np.abs(x) > 3.0) - p3) < 5 * np.sqrt(p3 * (1 - p3)) * se
     v = counter_rng.uniform_at(key, 0, 100_000, np.arange(100_000))
     assert abs(v.mean() - 0.5) < 5 * se / np.sqrt(12) and 0.0 <= v.min() and v.max() < 1.0
+
+
+def test_an_integrator_the_network_replaces_is_a_warning() -> None:
+    """On an imperfect network the ideal plant is exact-hold: an explicit sim.integrator is not used."""
+    quiet = build(load(f"{NET}/dropout-30.yaml", ["expect=[]"]))
+    loud = build(load(f"{NET}/dropout-30.yaml", ["expect=[]", "sim.integrator=rk4"]))
+    assert not any("exact-hold" in w for w in quiet.analysis["warnings"])
+    assert any("sim.integrator rk4 is not used" in w for w in loud.analysis["warnings"])

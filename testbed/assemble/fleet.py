@@ -16,6 +16,7 @@ import numpy as np
 
 import tracking as tr
 from guidance.laws import Law
+from testbed.assemble.sensing import imperfect
 from testbed.config.dataclass_models import dataclass_from_model
 from testbed.config.schema import Scenario, VehicleSpec
 from testbed.config.timing import rates, whole_steps
@@ -156,4 +157,7 @@ def ideal_plant_warnings(scn: Scenario) -> list[str]:
     if scn.guidance.rate is not None or scn.tracking.rate is not None:
         warn.append("guidance.rate and tracking.rate apply to vehicle plants only; the ideal plant evaluates "
                     "the law at every integrator stage")
+    if imperfect(scn) and "integrator" in scn.sim.model_fields_set:
+        warn.append(f"with an imperfect network the ideal plant integrates exactly under each agent's held input "
+                    f"(exact-hold); sim.integrator {scn.sim.integrator} is not used")
     return warn
