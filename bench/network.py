@@ -6,7 +6,7 @@ law. "lossy": latency 0.02 s, 30 % dropout, 1 cm noise, 2° heading errors, asyn
 
 - ideal plant, n = 4 and 100, dt 1 ms, 2 s: compiled RK4 (perfect) against the compiled
   held-input plant with the network (lossy);
-- quadrotors, n = 100, 1 s: the vehicle plant with and without the network;
+- quadrotors (3D) and vessels (2D), n = 100, 1 s: the vehicle plant with and without the network;
 - "perfect network": the scenario with an explicit default ``sensing`` block against none
   (the same plant is built: what the check costs).
 """
@@ -47,6 +47,9 @@ def _runner(data: dict[str, Any]) -> Any:
 
 def _case(vehicle: str | None, n: int, duration: float, sensing: dict[str, Any] | None) -> dict[str, Any]:
     d = scenario_dict(vehicle or "quadrotor", n, duration)
+    if vehicle == "vessel":  # surface vessels: a planar framework at sea level
+        d["dimension"] = 2
+        d["initial"]["positions"]["around_shape"]["offset"] = [0.0, 0.0]
     if vehicle is None:
         d["plant"] = "ideal"
         d.pop("tracking")
@@ -62,7 +65,8 @@ def run(quick: bool, console: Console) -> dict[str, Any]:
     rows: list[tuple[str, float, float, float]] = []
     out: dict[str, Any] = {}
     for label, vehicle, n, duration in (("ideal n=4", None, 4, 2.0), ("ideal n=100", None, 100, 2.0),
-                                        ("quadrotors n=100", "quadrotor", 100, 0.5 if quick else 1.0)):
+                                        ("quadrotors n=100", "quadrotor", 100, 0.5 if quick else 1.0),
+                                        ("vessels n=100", "vessel", 100, 0.5 if quick else 1.0)):
         perfect = _runner(_case(vehicle, n, duration, None))
         lossy_case = _case(vehicle, n, duration, LOSSY)
         if vehicle is not None:
