@@ -99,3 +99,29 @@ def test_estimate_with_a_perfect_imu_follows_the_truth() -> None:
     assert max(s["own_state"]["max_position_error"]) < 1e-4
     base = testbed.run("vehicles/tetra-point-mass-estimator", overrides={"sim.duration": 0.6}).summary
     assert s["final"]["max_abs_distance_error"] == pytest.approx(base["final"]["max_abs_distance_error"], rel=1e-2)
+
+
+_POINT_MASSES_ESTIMATING = {"plant.own_state": {"source": "estimate",  # an IMU two tracking periods late
+                                                 "imu": {"accel_bias": [0.1, 0.0, -0.1], "delay": 0.004}}}
+
+
+@pytest.mark.parametrize(("scenario", "extra"), [
+    ("vehicles/tetra-quadrotor-own-state", {}),
+    ("vehicles/tetra-quadrotor-own-state", {"plant.tracker": "geometric-indi"}),  # reads the IMU's accelerometer
+    ("vehicles/triangle-vessels-own-state", {}),
+    ("vehicles/tetra-point-mass-estimator", _POINT_MASSES_ESTIMATING),
+])
+def test_compiled_ticks_on_the_estimate_equal_the_numpy_trackers(scenario: str, extra: dict[str, object]) -> None:
+    """A group on an estimate runs its compiled tick on copies of MjData's arrays holding the
+    estimate (through the IMU sensor where the kernel reads one): the numpy trackers' trajectory,
+    the estimate's errors and the tracking statistics (of the true acceleration), to rounding."""
+    over = {"sim.duration": 2.0, "expect": [], **extra}
+    numpy_run = testbed.run(scenario, overrides={**over, "tracking.backend": "numpy"}, record=False)
+    fast_run = testbed.run(scenario, overrides=over, record=False)
+    assert numpy_run.samples is not None and fast_run.samples is not None
+    np.testing.assert_allclose(fast_run.samples.positions, numpy_run.samples.positions, rtol=0, atol=1e-9)
+    a, b = numpy_run.summary, fast_run.summary
+    for key in ("position_rms_error", "bias_error"):
+        np.testing.assert_allclose(b["own_state"][key], a["own_state"][key], rtol=1e-7)
+    np.testing.assert_allclose(b["tracking"]["accel_rms_error"], a["tracking"]["accel_rms_error"], rtol=1e-7)
+    assert b["tracking"]["ticks"] == a["tracking"]["ticks"]

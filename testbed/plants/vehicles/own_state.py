@@ -1,10 +1,12 @@
 """A vehicle group's own-state estimate: the state its trackers see when ``own_state.source`` is
 ``estimate`` (tracking.own_state), and how far it is from the truth (the summary's ``own_state``).
 
-Runs on the numpy tracking path, once per tracking tick for the whole group (vectorised over its
-agents). A fix is taken at the first tracking tick at or after its time. A flying vehicle's filter
-runs on the three world axes (RigidBodyState); a surface vessel's (PlanarState) on x and y only,
-with the yaw-rate gyro: the hull has no heave, so there is no z to estimate and no z fix.
+Runs in numpy, once per tracking tick for the whole group (vectorised over its agents); a compiled
+tracker tick reads its result through
+:class:`testbed.plants.vehicles.estimated_data.EstimatedData`. A fix is taken at the first tracking
+tick at or after its time. A flying vehicle's filter runs on the three world axes (RigidBodyState);
+a surface vessel's (PlanarState) on x and y only, with the yaw-rate gyro: the hull has no heave, so
+there is no z to estimate and no z fix.
 """
 
 from __future__ import annotations

@@ -26,6 +26,7 @@ from testbed.metrics.state import state_block
 from testbed.metrics.trace import ErrorTrace
 from testbed.plants.ideal.kernels import ErrorObserver, ViewRates, fast_rates
 from testbed.plants.ideal.plant import IdealPlant
+from testbed.plants.vehicles.estimated_data import EstimatedData, reads_imu
 from testbed.plants.vehicles.fleet import Fleet, Group
 from testbed.plants.vehicles.own_state import GroupEstimator
 from testbed.plants.vehicles.ticks import make_fast_tracker, tick
@@ -100,6 +101,11 @@ class VehiclePlant:
         self._ticks = 0
         self._estimators = self._make_estimators(rng)
         self._fast = [self._make_fast(group) for group in self.groups]
+        # a compiled group on an estimate reads it from copies of MjData's arrays
+        self._est_data = [None if f is None or e is None else
+                          EstimatedData(self.world.data, self.world.index[g.world_kind.name], rows)
+                          for g, rows, f, e in zip(self.groups, self._rows, self._fast, self._estimators, strict=True)]
+        self._scratch = (np.zeros((n, m)), np.zeros((n, 4)), np.zeros(n), np.zeros(n), np.zeros(n))
         self._fast_calls = self._bind_fast_calls()
         self._kin_index = self._kinematics_index()
         # The twin steps once per tracking period, not per physics step: nothing it is compared with
@@ -122,7 +128,7 @@ class VehiclePlant:
         """The compiled tick for a group that is a whole vehicle kind under second-order guidance, in 3-D
         (or 2-D: vessels, and flying vehicles under their altitude hold)."""
         kind = group.world_kind.name
-        if self.scenario.tracking.backend == "numpy" or group.own_state is not None:
+        if self.scenario.tracking.backend == "numpy":
             return None
         if self.law.order != 2 or len(group.agents) != len(self.world.agents(kind)):
             return None
@@ -130,7 +136,7 @@ class VehiclePlant:
         if self.m != 3 and not (self.m == 2 and (group.world_kind.planar or held)):
             return None
         ft = make_fast_tracker(group.tracker, self.world, kind)
-        if ft is None:
+        if ft is None or (group.own_state is not None and reads_imu(ft)):
             return None
         # the kernel walks the kind's rows; row r is global agent world.agents(kind)[r]
         return ft, np.ascontiguousarray(self.world.agents(kind), dtype=np.int64)
@@ -154,7 +160,7 @@ class VehiclePlant:
         bound once (MjData's arrays and the plant's outputs never move; only ``command`` is replaced
         at each guidance tick). Reading MjData's attributes and the tracker's fields per tick costs
         more than the kernel itself for small fleets."""
-        if not self._fast or any(f is None for f in self._fast):
+        if not self._fast or any(f is None for f in self._fast) or any(e is not None for e in self._estimators):
             return None
         post = (self.accel_desired, self.a_meas, self.quat, self.saturated, self._sq_err, self._max_err,
                 self._sat_count)
@@ -262,9 +268,10 @@ class VehiclePlant:
         m = self.m
         ctrl_by_kind: dict[str, np.ndarray] = {}
         slow: list[np.ndarray] = []
-        for group, rows, fast, est in zip(self.groups, self._rows, self._fast, self._estimators, strict=True):
+        for group, rows, fast, est, est_data in zip(self.groups, self._rows, self._fast, self._estimators,
+                                                    self._est_data, strict=True):
             agents = group.agents
-            if fast is not None:
+            if fast is not None and est is None:
                 ft, kind_agents = fast
                 tick(ft, self.world.data, kind_agents, self.command, self.accel_desired, self.a_meas, self.quat,
                      self.saturated, self._sq_err, self._max_err, self._sat_count)
@@ -277,6 +284,15 @@ class VehiclePlant:
             self.quat[agents] = sub.quat if hasattr(sub, "quat") else yaw_quat(sub.yaw)
             if est is not None:
                 sub = est.estimate(sub, self.steps)
+            if fast is not None and est_data is not None:
+                # the compiled tick on the estimate; its statistics (of what it read) are discarded
+                # for those of the true acceleration, below, as on the numpy path
+                ft, kind_agents = fast
+                est_data.fill(sub)
+                a_read, q_read, sq, mx, sat = self._scratch
+                tick(ft, est_data, kind_agents, self.command, self.accel_desired, a_read, q_read, self.saturated,
+                     sq, mx, sat)
+                continue
             cmd = self.command[agents]
             tracker = group.tracker
             if self.law.order == 1:
