@@ -67,6 +67,40 @@ def test_filter_errors_match_its_covariance_and_learn_the_bias() -> None:
     assert np.sqrt(emp[2, 2]) < 0.05 * IMU.bias_prior  # the bias learnt to within 5% of its spread
 
 
+def test_a_delayed_imu_is_fused_at_its_own_time() -> None:
+    """Monte Carlo with the accelerometer 5 ticks late: the filter's state is consistent (spread =
+    P) against the truth of the IMU's time t - D, and its prediction to the present removes the
+    lag that ignoring the delay leaves (velocity errors several times smaller)."""
+    rng = np.random.default_rng(7)
+    n, k, steps = 1000, 5, 3000
+    p = rng.normal(size=(n, 3))
+    v = rng.normal(size=(n, 3))
+    bias = rng.normal(0.0, IMU.bias_prior, (n, 3))
+    fused = OwnStateFilter(p.copy(), v.copy(), T, IMU, FIXES, delay_ticks=k)
+    ignored = OwnStateFilter(p.copy(), v.copy(), T, IMU, FIXES)
+    past = [(p, v, bias, np.zeros((n, 3)))] * (k + 1)  # (p, v, bias, a) of the last k + 1 ticks
+    for j in range(steps):
+        if j:
+            a = 2.0 * np.sin(3.0 * j * T + np.arange(3))[None, :] * np.ones((n, 1))
+            p = p + T * v + 0.5 * T * T * a
+            v = v + T * a
+            bias = bias + rng.normal(0.0, IMU.accel_bias_walk * np.sqrt(T), (n, 3))
+            past = [*past[1:], (p, v, bias, a)]
+            _, _, b_then, a_then = past[0]
+            reading = a_then + b_then + rng.normal(0.0, IMU.accel_noise, (n, 3))
+            fused.predict(reading)
+            ignored.predict(reading)
+        if j % EVERY == 0:
+            fix = p + rng.normal(0.0, FIXES.noise, (n, 3))
+            fused.update(fix)
+            ignored.update(fix)
+    p_then, v_then, b_then, _ = past[0]
+    err = np.stack([fused.x[..., 0] - p_then, fused.x[..., 1] - v_then, fused.bias - b_then], axis=-1).reshape(-1, 3)
+    np.testing.assert_allclose(np.diag(err.T @ err / err.shape[0]), np.diag(fused.P), rtol=0.12)
+    rms = [float(np.sqrt(np.mean((f.velocity - v) ** 2))) for f in (fused, ignored)]
+    assert rms[0] < 0.3 * rms[1]
+
+
 def test_imu_reads_the_value_its_delay_ago() -> None:
     imu = Imu(2, ImuParams(accel_bias=(0.1, 0.0, -0.2), delay=3 * T), 3, np.random.default_rng(0))
     readings = []

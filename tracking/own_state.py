@@ -10,10 +10,15 @@ late, plus a bias and noise. Position fixes (motion capture, GNSS-like) come eve
 
 with the accelerometer noise entering as an acceleration and the fix measuring p. Every agent
 and axis has the same noise, so the covariance P (3, 3) and the gain are shared and the states
-(n, d, 3) advance in a few vectorised operations: no loop over agents. The filter does not model
-the IMU delay (it is a lag it leaves to the fixes to correct), nor the gyro bias (the gyro goes
-to the attitude loop as it reads). A surface vessel (no heave, roll or pitch) uses d = 2 world
-axes and its yaw-rate gyro only.
+(n, d, 3) advance in a few vectorised operations: no loop over agents.
+
+The IMU's delay D = k T is modelled as flight stacks do: the filter's state is that of time t - D,
+the IMU's own time, so each reading integrates over the interval it measured; a fix taken at t
+waits k ticks until the filter reaches t; and the estimate handed out (``position``,
+``velocity``) is that state predicted forward over D with the latest reading,
+p + D v + D²/2 (a_imu - b), v + D (a_imu - b). With no delay this is the plain filter. The gyro
+bias is not estimated (the gyro goes to the attitude loop as it reads). A surface vessel (no heave,
+roll or pitch) uses d = 2 world axes and its yaw-rate gyro only.
 """
 
 from __future__ import annotations
@@ -68,10 +73,13 @@ class OwnStateFilter:
     """The Kalman filter of n agents in d world axes (see the module docstring).
 
     ``predict(a_imu)`` every period T with the IMU's acceleration (n, d); ``update(fix)`` with a
-    position fix (n, d). ``position``, ``velocity``, ``bias`` are views of the state (n, d).
+    position fix (n, d) taken now. ``position``, ``velocity`` (n, d): the estimate at the present
+    (the state predicted over the IMU delay, ``delay_ticks`` periods); ``bias`` (n, d) and the
+    state x (n, d, 3) and its covariance P are those of the IMU's time.
     """
 
-    def __init__(self, p0: FloatArray, v0: FloatArray, T: float, imu: ImuParams, fixes: FixParams):
+    def __init__(self, p0: FloatArray, v0: FloatArray, T: float, imu: ImuParams, fixes: FixParams,
+                 delay_ticks: int = 0):
         n, d = p0.shape
         self.T = T
         self.x = np.zeros((n, d, 3))
@@ -81,16 +89,24 @@ class OwnStateFilter:
         self.Q = process_noise(T, imu)
         self.R = fixes.noise**2
         self.P = np.diag([fixes.noise**2, 0.0, imu.bias_prior**2])
+        self.k = delay_ticks
+        self._waiting: list[tuple[int, FloatArray]] = []  # (ticks waited, fix) of fixes newer than x
+        self._a_last = np.zeros((n, d))  # the latest reading minus the bias: the prediction's input
 
     @property
     def position(self) -> FloatArray:
-        out: FloatArray = self.x[..., 0]
-        return out
+        if self.k == 0:
+            out: FloatArray = self.x[..., 0]
+            return out
+        D = self.k * self.T
+        return np.asarray(self.x[..., 0] + D * self.x[..., 1] + (0.5 * D * D) * self._a_last, dtype=np.float64)
 
     @property
     def velocity(self) -> FloatArray:
-        out: FloatArray = self.x[..., 1]
-        return out
+        if self.k == 0:
+            out: FloatArray = self.x[..., 1]
+            return out
+        return np.asarray(self.x[..., 1] + (self.k * self.T) * self._a_last, dtype=np.float64)
 
     @property
     def bias(self) -> FloatArray:
@@ -100,8 +116,22 @@ class OwnStateFilter:
     def predict(self, a_imu: FloatArray) -> None:
         self.x = self.x @ self.F.T + a_imu[..., None] * self.G
         self.P = self.F @ self.P @ self.F.T + self.Q
+        if self.k:
+            self._a_last = a_imu - self.x[..., 2]
+            waited = [(age + 1, fix) for age, fix in self._waiting]
+            self._waiting = [(age, fix) for age, fix in waited if age < self.k]
+            for age, fix in waited:  # in the order they were taken
+                if age >= self.k:  # the state has reached the fix's time
+                    self._fuse(fix)
 
     def update(self, fix: FloatArray) -> None:
+        """A position fix (n, d) taken now: fused at once, or when the state reaches its time."""
+        if self.k:
+            self._waiting.append((0, fix))
+            return
+        self._fuse(fix)
+
+    def _fuse(self, fix: FloatArray) -> None:
         S = self.P[0, 0] + self.R
         K = self.P[:, 0] / S
         self.x = self.x + (fix - self.x[..., 0])[..., None] * K

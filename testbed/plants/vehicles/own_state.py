@@ -41,7 +41,8 @@ class GroupEstimator:
         planar = isinstance(state, PlanarState)  # a vessel: x, y and the yaw-rate gyro
         axes = (0, 1) if planar else (0, 1, 2)
         self.imu = Imu(n, config.imu, config.delay_ticks, rng, axes, (2,) if planar else (0, 1, 2))
-        self.filter = OwnStateFilter(state.position, state.velocity, period, config.imu, config.fixes)
+        self.filter = OwnStateFilter(state.position, state.velocity, period, config.imu, config.fixes,
+                                     config.delay_ticks)
         self.rng = rng
         self._last_fix = -1
         self._sq_p = np.zeros(n)
