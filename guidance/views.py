@@ -1,7 +1,8 @@
 """Each agent's view of its edges: what a law is evaluated from when the network is not perfect.
 
 A distributed law needs, for each agent i, only the relative positions of its own edges as i
-measures them and i's own velocity. :class:`View` holds exactly that, edge by edge and end by end:
+measures them and i's own velocity (and, for a law that declares ``uses_relative_velocity``, the
+relative velocities of its edges). :class:`View` holds exactly that, edge by edge and end by end:
 the tail and the head of edge k measure the same z_k = p_tail - p_head (m) each in their own way
 (delayed, held, noisy, biased, in a rotated frame). A law's ``rates_view(view, s)`` (see
 :class:`guidance.laws.PerAgentLaw`) evaluates agent i's output from the rows of ``view`` that i
@@ -27,6 +28,9 @@ class View:
     seen_tail, seen_head (E,): 1.0 where that end has a measurement of edge k, 0.0 where the edge
     is lost to it (out of sensing range, or nothing received yet); a lost edge drops out of that
     agent's terms (its z rows are zero).
+    zdot_tail, zdot_head (E, m): ż_k = v_tail - v_head as each end measured it with the same
+    measurement as its z (the same latency, dropout and heading; zero where the edge is lost) (m/s);
+    None unless the law declares ``uses_relative_velocity``.
     """
 
     z_tail: FloatArray
@@ -34,13 +38,27 @@ class View:
     v: FloatArray
     seen_tail: FloatArray
     seen_head: FloatArray
+    zdot_tail: FloatArray | None = None
+    zdot_head: FloatArray | None = None
 
 
-def perfect_view(p: FloatArray, v: FloatArray, graph: Graph) -> View:
-    """The view of a perfect network: every agent measures the true z = Bᵀ p and its true velocity."""
-    z = np.asarray(p)[graph.tails] - np.asarray(p)[graph.heads]
+def perfect_view(p: FloatArray, v: FloatArray, graph: Graph, relative_velocity: bool = False) -> View:
+    """The view of a perfect network: every agent measures the true z = Bᵀ p and its true velocity
+    (and, with ``relative_velocity``, the true ż = Bᵀ v)."""
+    p, v = np.asarray(p), np.asarray(v)
+    z = p[graph.tails] - p[graph.heads]
     ones = np.ones(graph.num_edges)
-    return View(z, z, np.asarray(v), ones, ones)
+    if not relative_velocity:
+        return View(z, z, v, ones, ones)
+    zdot = v[graph.tails] - v[graph.heads]
+    return View(z, z, v, ones, ones, zdot, zdot)
+
+
+def uses_relative_velocity(law: object) -> bool:
+    """Whether a law's ``rates_view`` reads ``View.zdot_tail`` and ``zdot_head``: the law declares
+    it with ``uses_relative_velocity = True`` (default False: the network then keeps no velocity
+    history and measures none)."""
+    return bool(getattr(law, "uses_relative_velocity", False))
 
 
 # Above this many matrix entries, sparse products beat dense ones (measured: bench/).

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from guidance.graph import FloatArray
 from guidance.laws import Formation, Law, supports_view
-from guidance.views import perfect_view
+from guidance.views import perfect_view, uses_relative_velocity
 from testbed.config.schema import Scenario
 from testbed.config.timing import rates
 from testbed.errors import InputError
@@ -51,7 +51,8 @@ def build_links(scn: Scenario, formation: Formation, law: Law, p0: FloatArray, v
         raise InputError(f"law {law.name} has no per-agent form (rates_view): it runs only on a perfect network "
                          "(see docs/sensing.md, 'Laws')", field="sensing")
     try:
-        law.rates_view(perfect_view(p0, v0, formation.graph), law.initial_state())  # type: ignore[attr-defined]
+        view = perfect_view(p0, v0, formation.graph, uses_relative_velocity(law))
+        law.rates_view(view, law.initial_state())  # type: ignore[attr-defined]
     except ValueError as exc:
         raise InputError(str(exc), field="guidance") from None
     tick, _ = base_tick(scn)

@@ -43,6 +43,8 @@ class LinkOverride(StrictModel):
     dropout: Probability | None = Field(None, description="probability that a measurement is lost (the last one "
                                                           "is held) [probability, 0 <= p < 1]")
     position_noise: NonNegFloat | None = Field(None, description="std of each relative-position coordinate [m]")
+    relative_velocity_noise: NonNegFloat | None = Field(
+        None, description="std of each relative-velocity coordinate (laws that use them) [m/s]")
     range: RangeValue | None = Field(None, description="sensing range: a farther edge is lost [m]")
 
 
@@ -79,6 +81,9 @@ class SensingSpec(StrictModel):
                                                   "its age known) [probability, 0 <= p < 1]")
     position_noise: NonNegFloat = Field(0.0, description="std of each measured relative-position coordinate [m]")
     velocity_noise: NonNegFloat = Field(0.0, description="std of each agent's own velocity coordinates [m/s]")
+    relative_velocity_noise: NonNegFloat = Field(
+        0.0, description="std of each measured relative-velocity coordinate, for laws that use relative "
+                         "velocities [m/s]")
     range_bias: Finite | list[Finite] | None = Field(
         None, description="per agent (or one for all): every distance it measures reads longer by this [m]")
     heading_error: Finite | list[Finite] = Field(

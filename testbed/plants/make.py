@@ -6,6 +6,7 @@ import numpy as np
 
 from guidance.graph import FloatArray
 from guidance.laws import Law, PerAgentLaw
+from guidance.views import uses_relative_velocity
 from testbed.config.schema import Scenario
 from testbed.plants.base import Plant
 from testbed.plants.ideal.plant import IdealPlant
@@ -23,7 +24,8 @@ def make_plant(scn: Scenario, law: Law, p0: FloatArray, v0: FloatArray, fleet: F
     imperfect network, ``links``)."""
     network = None
     if links is not None:
-        network = Network(links, law.formation.graph, p0, sensing_rng(scn).spawn(1)[0])
+        v0_net = v0 if uses_relative_velocity(law) else None  # a velocity history only for a law that reads it
+        network = Network(links, law.formation.graph, p0, sensing_rng(scn).spawn(1)[0], v0=v0_net)
     if fleet is not None:
         return VehiclePlant(scn, law, p0, v0, fleet, rng, network)
     sim = scn.sim

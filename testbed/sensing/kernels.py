@@ -19,14 +19,16 @@ Arguments are grouped as :meth:`Network.state_args` gives them:
   src (2E,) int the tick j - delay of the truth behind each held value (NONE: none; the truth
   is at src - frac, and before the start at 0); in_range (2E,) bool;
   next_tick (n,); fired (n,) bool; vmeas (n, m) measured own velocities; pend (2E,) tick of a
-  delivered measurement not yet made (NONE: none); last (1,) the latest tick.
+  delivered measurement not yet made (NONE: none); last (1,) the latest tick; vhist (H, n, m)
+  true velocities and vheld (2E, m) measured relative velocities, for a law that uses them, else
+  empty ((0, n, m), (0, m): no velocity is stored or measured).
 - ``links``: link_tail, link_head (2E,) agents; own_ptr (n + 1,), own_links (2E,) each agent's
   links (the tick visits them agent by agent; range events are sorted back when read out);
   period, delay (2E,) ticks; frac (2E,) the latency's fraction of a tick; dropout, noise, reach,
   bias, hc, hs (2E,); vel_noise (n,); clock_period (n,); jitter, gap ticks (a held
-  measurement older than ``gap`` ticks is made at once); keys (4,) uint64 streams (dropout, noise,
-  velocity noise, jitter).
-- ``acc``: work (2, 3) scratch; stats [attempts, delivered, age sum, age count, events, max age];
+  measurement older than ``gap`` ticks is made at once); keys (5,) uint64 streams (dropout, noise,
+  velocity noise, jitter, relative-velocity noise); rv_noise (2E,) relative-velocity noise.
+- ``acc``: work (3, 3) scratch; stats [attempts, delivered, age sum, age count, events, max age];
   events (cap, 3) [tick, link, now inside] of range changes (stats[4] of them).
 """
 
@@ -60,26 +62,40 @@ if HAVE_NUMBA:
         return r2
 
     @numba.njit(cache=True)
+    def _rotate(c, s, zz):  # type: ignore[no-untyped-def]
+        """zz[:2] rotated by the angle of cosine c and sine s (a measurer's heading error)."""
+        x = c * zz[0] - s * zz[1]
+        y = s * zz[0] + c * zz[1]
+        zz[0] = x
+        zz[1] = y
+
+    @numba.njit(cache=True)
     def _net_tick(j, p, v, state, links, acc, flush=False):  # type: ignore[no-untyped-def]
         """One base tick j in place, with the true state p, v (n, m): the bookkeeping of every link,
         the clocks, the measured velocities, and the measurements of the agents whose clock fires
         (the others may wait). With ``flush``, only make every pending measurement (j: the latest
         tick; p, v unused)."""
-        hist, held, seen, src, in_range, next_tick, fired, vmeas, pend, last = state
+        hist, held, seen, src, in_range, next_tick, fired, vmeas, pend, last, vhist, vheld = state
         (link_tail, link_head, own_ptr, own_links, period, delay, frac, dropout, noise, reach, bias, hc, hs,
-         vel_noise, clock_period, jitter, gap, keys) = links
+         vel_noise, clock_period, jitter, gap, keys, rv_noise) = links
         work, stats, events = acc
         H = hist.shape[0]
         n, m = vmeas.shape
+        rv = vhist.shape[0] != 0  # the law uses relative velocities
         slot = j % H
         if not flush:
             last[0] = j
             for i in range(n):
                 for d in range(m):
                     hist[slot, i, d] = p[i, d]
+            if rv:
+                for i in range(n):
+                    for d in range(m):
+                        vhist[slot, i, d] = v[i, d]
         L = period.shape[0]
         zz = work[0]
         nzb = work[1]
+        ww = work[2]
         attempts = 0
         delivered = 0
         age_sum = 0.0
@@ -124,6 +140,9 @@ if HAVE_NUMBA:
                             pend[ln] = NONE
                             for d in range(m):
                                 held[ln, d] = 0.0
+                            if rv:
+                                for d in range(m):
+                                    vheld[ln, d] = 0.0
                     ok = 1 if inside else 0
                     if dropout[ln] != 0.0:
                         ok *= int(uniform_one(keys[0], j, L, ln) >= dropout[ln])
@@ -154,10 +173,7 @@ if HAVE_NUMBA:
                         for d in range(m):
                             zz[d] = zz[d] * scale
                     if hs[ln] != 0.0 or hc[ln] != 1.0:
-                        x = hc[ln] * zz[0] - hs[ln] * zz[1]
-                        y = hs[ln] * zz[0] + hc[ln] * zz[1]
-                        zz[0] = x
-                        zz[1] = y
+                        _rotate(hc[ln], hs[ln], zz)
                     if noise[ln] > 0.0:
                         normals_into(keys[1], jm, L, ln, m, nzb)
                         for d in range(m):
@@ -165,6 +181,16 @@ if HAVE_NUMBA:
                     else:
                         for d in range(m):
                             held[ln, d] = zz[d]
+                    if rv:  # the same measurement's relative velocity: no bias (that is a range's)
+                        _relative(vhist, hi, t, h, frac[ln], ww)
+                        if hs[ln] != 0.0 or hc[ln] != 1.0:
+                            _rotate(hc[ln], hs[ln], ww)
+                        if rv_noise[ln] > 0.0:
+                            normals_into(keys[4], jm, L, ln, m, nzb)
+                            for d in range(m):
+                                ww[d] += nzb[d] * rv_noise[ln]
+                        for d in range(m):
+                            vheld[ln, d] = ww[d]
                     pend[ln] = NONE
                 if not flush and src[ln] != NONE:
                     age = j - max(src[ln] - frac[ln], 0.0)

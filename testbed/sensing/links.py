@@ -30,7 +30,7 @@ class Links:
 
     measurer, edge: (2E,) the measuring agent and the edge of each link. period: (2E,) base ticks
     between measurements. delay (2E,) int and delay_frac (2E,) in [0, 1): the latency in base
-    ticks, delay + delay_frac. dropout, noise (m), range (m): (2E,).
+    ticks, delay + delay_frac. dropout, noise (m), range (m), relative_velocity_noise (m/s): (2E,).
     velocity_noise (m/s), bias (m), heading (rad): (n,). clock_period, phase (n,) base ticks;
     jitter: base ticks (uniform integer in [-jitter, jitter] per period).
     """
@@ -44,6 +44,7 @@ class Links:
     dropout: FloatArray
     noise: FloatArray
     range: FloatArray
+    relative_velocity_noise: FloatArray
     velocity_noise: FloatArray
     bias: FloatArray
     heading: FloatArray
@@ -64,7 +65,8 @@ def sensing_rng(scn: Scenario) -> np.random.Generator:
 
 # what the link fields are called in the spec, and what a perfect network has
 _PERFECT: dict[str, Any] = {"rate": None, "latency": 0.0, "dropout": 0.0, "position_noise": 0.0,
-                            "velocity_noise": 0.0, "heading_error": 0.0, "range": math.inf}
+                            "relative_velocity_noise": 0.0, "velocity_noise": 0.0, "heading_error": 0.0,
+                            "range": math.inf}
 
 
 def is_perfect(spec: SensingSpec) -> bool:
@@ -168,6 +170,7 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
     latency = _latency(spec.latency, 2 * E, rng)
     dropout = np.full(2 * E, spec.dropout)
     noise = np.full(2 * E, spec.position_noise)
+    rel_noise = np.full(2 * E, spec.relative_velocity_noise)
     rng_range = np.full(2 * E, spec.range)
 
     def apply(o: LinkOverride, rows: np.ndarray, where: str) -> None:
@@ -179,6 +182,8 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
             dropout[rows] = o.dropout
         if o.position_noise is not None:
             noise[rows] = o.position_noise
+        if o.relative_velocity_noise is not None:
+            rel_noise[rows] = o.relative_velocity_noise
         if o.range is not None:
             rng_range[rows] = o.range
 
@@ -209,6 +214,7 @@ def _resolve(spec: SensingSpec, graph: Graph, tick: float, dt: float, rng: np.ra
         phase = phase + rng.integers(0, clock_period)
     delay, frac = split_ticks(latency / tick)
     return Links(tick=tick, measurer=measurer, edge=edge, period=period, delay=delay, delay_frac=frac,
-                 dropout=dropout, noise=noise, range=rng_range, velocity_noise=vel_noise, bias=bias, heading=heading,
+                 dropout=dropout, noise=noise, range=rng_range,
+                 relative_velocity_noise=rel_noise, velocity_noise=vel_noise, bias=bias, heading=heading,
                  clock_period=clock_period, phase=phase,
                  jitter=round(c.jitter / tick), record_agent=spec.record_agent - 1)

@@ -50,14 +50,17 @@ class Network:
     """
 
     def __init__(self, links: Links, graph: Graph, p0: FloatArray, rng: np.random.Generator,
-                 compiled: bool | None = None):
+                 compiled: bool | None = None, v0: FloatArray | None = None):
+        """``v0`` (n, m): the initial velocities, given only for a law that uses relative velocities
+        (the network then keeps their history and measures them with each relative position)."""
         self.links = links
         self.compiled = HAVE_NUMBA if compiled is None else compiled
         n, m = p0.shape
         E = graph.num_edges
         self.n, self.m, self.E = n, m, E
-        # the dropout, noise, velocity-noise and jitter streams
-        self.keys = np.array([stream_key(r) for r in rng.spawn(4)], dtype=np.uint64)
+        # the dropout, noise, velocity-noise, jitter and relative-velocity-noise streams (a spawned
+        # child depends only on its index: the first four are what they were before the fifth)
+        self.keys = np.array([stream_key(r) for r in rng.spawn(5)], dtype=np.uint64)
         self.tails = np.asarray(graph.tails, dtype=np.int64)
         self.heads = np.asarray(graph.heads, dtype=np.int64)
         self.link_tail = np.concatenate([self.tails, self.tails])
@@ -68,6 +71,10 @@ class Network:
         self.H = int(links.delay.max(initial=0)) + self.gap + 2
         self.hist = np.repeat(np.asarray(p0, dtype=np.float64)[None], self.H, axis=0)
         self.held = np.zeros((2 * E, m))
+        self.relative_velocity = v0 is not None
+        # empty unless used: the compiled tick then stores and measures no velocity
+        self.vhist = np.zeros((0, n, m)) if v0 is None else np.repeat(np.asarray(v0, np.float64)[None], self.H, 0)
+        self.vheld = np.zeros((0 if v0 is None else 2 * E, m))
         self.seen = np.zeros(2 * E)
         self.src = np.full(2 * E, NONE, dtype=np.int64)  # tick j - delay of the truth behind each held value
         self.pending = np.full(2 * E, NONE, dtype=np.int64)  # compiled path: delivered, not yet made
@@ -82,7 +89,7 @@ class Network:
         self.next_tick = links.phase.astype(np.int64).copy()
         self.fired = np.zeros(n, dtype=bool)
         self.v_meas = np.zeros((n, m))
-        self.work = np.zeros((2, 3))
+        self.work = np.zeros((3, 3))
         self.stats = np.zeros(6)  # attempts, delivered, age sum, age count, range events, max age (ticks)
         self.events_buf = np.zeros((EVENTS_CAP, 3), dtype=np.int64)
         self.events: list[dict[str, Any]] = []
@@ -99,17 +106,20 @@ class Network:
         """(state, links, acc) as :mod:`testbed.sensing.kernels` takes them."""
         L = self.links
         state = (self.hist, self.held, self.seen, self.src, self.in_range, self.next_tick, self.fired,
-                 self.v_meas, self.pending, self._last)
+                 self.v_meas, self.pending, self._last, self.vhist, self.vheld)
         links = (self.link_tail, self.link_head, self.own_ptr, self.own_links, L.period, L.delay, L.delay_frac,
                  L.dropout, L.noise, L.range, self.link_bias, self.hc, self.hs, L.velocity_noise, L.clock_period,
-                 L.jitter, self.gap, self.keys)
+                 L.jitter, self.gap, self.keys, L.relative_velocity_noise)
         return state, links, (self.work, self.stats, self.events_buf)
 
     # --- one tick -------------------------------------------------------------------------------
 
     def view(self) -> View:
         E = self.E
-        return View(self.held[:E], self.held[E:], self.v_meas, self.seen[:E], self.seen[E:])
+        if not self.relative_velocity:
+            return View(self.held[:E], self.held[E:], self.v_meas, self.seen[:E], self.seen[E:])
+        return View(self.held[:E], self.held[E:], self.v_meas, self.seen[:E], self.seen[E:],
+                    self.vheld[:E], self.vheld[E:])
 
     def tick(self, j: int, p: FloatArray, v: FloatArray) -> View:
         """Advance to base tick j (called once per tick, in order) and return every agent's view."""
@@ -130,6 +140,8 @@ class Network:
         L = self.links
         n, m = self.n, self.m
         self.hist[j % self.H] = p
+        if self.relative_velocity:
+            self.vhist[j % self.H] = v
         rows = np.flatnonzero((j % L.period) == 0)
         if rows.shape[0]:
             self._measure(j, rows)
@@ -152,17 +164,18 @@ class Network:
         if noisy.shape[0]:
             self.v_meas[noisy] += normals(int(self.keys[2]), j, n, noisy, m) * L.velocity_noise[noisy, None]
 
-    def _relative(self, j: int, rows: np.ndarray) -> FloatArray:
-        """(r, m) relative positions each link in ``rows`` sees at tick j: the truth its latency
-        ago, linear between the two base ticks around that time."""
+    def _relative(self, hist: FloatArray, j: int, rows: np.ndarray) -> FloatArray:
+        """(r, m) relative positions (``hist`` the positions' ring buffer; the velocities': relative
+        velocities) each link in ``rows`` sees at tick j: the truth its latency ago, linear between
+        the two base ticks around that time."""
         L = self.links
         r = np.arange(rows.shape[0])
         tail, head = self.link_tail[rows], self.link_head[rows]
-        hi = self.hist[(j - L.delay[rows]) % self.H]  # (r, n, m); before the start: the initial state
+        hi = hist[(j - L.delay[rows]) % self.H]  # (r, n, m); before the start: the initial state
         z = hi[r, tail] - hi[r, head]
         fr = np.flatnonzero(L.delay_frac[rows] != 0.0)
         if fr.shape[0]:
-            lo = self.hist[(j - L.delay[rows[fr]] - 1) % self.H]
+            lo = hist[(j - L.delay[rows[fr]] - 1) % self.H]
             q = np.arange(fr.shape[0])
             z[fr] += L.delay_frac[rows[fr], None] * ((lo[q, tail[fr]] - lo[q, head[fr]]) - z[fr])
         return np.asarray(z, dtype=np.float64)
@@ -170,7 +183,7 @@ class Network:
     def _measure(self, j: int, rows: np.ndarray) -> None:
         L = self.links
         E2 = 2 * self.E
-        z = self._relative(j, rows)
+        z = self._relative(self.hist, j, rows)
         self.stats[0] += rows.shape[0]
         dist = np.sqrt(np.einsum("ij,ij->i", z, z))
         inside = np.isinf(L.range[rows]) | (dist <= L.range[rows])
@@ -181,6 +194,8 @@ class Network:
         lost = rows[~inside]
         self.seen[lost] = 0.0
         self.held[lost] = 0.0
+        if self.relative_velocity:
+            self.vheld[lost] = 0.0
         self.src[lost] = NONE
         ok = inside.copy()
         lossy = np.flatnonzero(inside & (L.dropout[rows] > 0))
@@ -188,16 +203,24 @@ class Network:
             ok[lossy] = uniform_at(int(self.keys[0]), j, E2, rows[lossy]) >= L.dropout[rows[lossy]]
         rows, z, dist = rows[ok], z[ok], dist[ok]
         z = z * (1.0 + self.link_bias[rows] / np.maximum(dist, 1e-300))[:, None]
-        c, s = self.hc[rows], self.hs[rows]
-        x, y = c * z[:, 0] - s * z[:, 1], s * z[:, 0] + c * z[:, 1]
-        z[:, 0], z[:, 1] = x, y
-        noisy = np.flatnonzero(L.noise[rows] > 0)
-        if noisy.shape[0]:
-            z[noisy] += normals(int(self.keys[1]), j, E2, rows[noisy], self.m) * L.noise[rows[noisy], None]
-        self.held[rows] = z
+        self.held[rows] = self._rotated_noisy(z, j, rows, 1, L.noise)
+        if self.relative_velocity:  # the same measurement's relative velocity: no bias (that is a range's)
+            self.vheld[rows] = self._rotated_noisy(self._relative(self.vhist, j, rows), j, rows, 4,
+                                                   L.relative_velocity_noise)
         self.seen[rows] = 1.0
         self.src[rows] = j - L.delay[rows]
         self.stats[1] += rows.shape[0]
+
+    def _rotated_noisy(self, z: FloatArray, j: int, rows: np.ndarray, stream: int, std: FloatArray) -> FloatArray:
+        """z (r, m) of the links ``rows`` rotated by their measurer's heading error, plus noise of
+        std ``std`` (2E,) from the stream ``keys[stream]``."""
+        c, s = self.hc[rows], self.hs[rows]
+        x, y = c * z[:, 0] - s * z[:, 1], s * z[:, 0] + c * z[:, 1]
+        z[:, 0], z[:, 1] = x, y
+        noisy = np.flatnonzero(std[rows] > 0)
+        if noisy.shape[0]:
+            z[noisy] += normals(int(self.keys[stream]), j, 2 * self.E, rows[noisy], self.m) * std[rows[noisy], None]
+        return z
 
     def _event(self, j: int, row: int, now_in: bool) -> None:
         self.events.append({"time": j * self.links.tick, "edge": self.edge_names[int(self.links.edge[row])],
