@@ -139,11 +139,13 @@ def test_heading_errors_keep_the_gradient_equilibrium_and_move_the_motion_one() 
 # --- the network ---------------------------------------------------------------------------------
 
 
-def _network(sets: list[str], compiled: bool, scenario: str = "dropout-30") -> tuple[Network, np.random.Generator]:
+def _network(sets: list[str], compiled: bool, scenario: str = "dropout-30",
+             relative_velocity: bool = False) -> tuple[Network, np.random.Generator]:
     b = build(load(f"{NET}/{scenario}.yaml", ["expect=[]", *sets]))
     assert b.links is not None
     rng = np.random.default_rng(5)
-    return Network(b.links, b.formation.graph, b.p0, np.random.default_rng(11), compiled=compiled), rng
+    v0 = b.v0 if relative_velocity else None
+    return Network(b.links, b.formation.graph, b.p0, np.random.default_rng(11), compiled=compiled, v0=v0), rng
 
 
 @pytest.mark.parametrize("scenario", ["dropout-30", "range-loses-edge"])  # 3D and 2D
@@ -168,6 +170,81 @@ def test_compiled_network_equals_the_numpy_network(scenario: str) -> None:
     assert a_sum == b_sum
     assert ref.summary()["lost_edges"]  # the range mattered
     assert 0.0 < ref.summary()["delivered_fraction"] < 0.6  # at most the 60% the dropout lets through
+
+
+# --- relative velocities ---------------------------------------------------------------------------
+
+REL_SETS = ["sensing.latency={uniform: [0.0, 0.05]}", "sensing.dropout=0.4", "sensing.position_noise=0.01",
+            "sensing.relative_velocity_noise=0.03", "sensing.agents.2.relative_velocity_noise=0.1",
+            "sensing.range=2.3", "sensing.heading_error=[0.1, -0.05, 0, 0.2]", "sensing.rate=100",
+            "sensing.clock.rate=250", "sensing.clock.jitter=0.004", "sensing.clock.random_phase=true"]
+
+
+@pytest.mark.parametrize("scenario", ["dropout-30", "range-loses-edge"])  # 3D and 2D
+def test_compiled_relative_velocities_equal_the_numpy_ones_and_move_nothing_else(scenario: str) -> None:
+    """Noise, a latency between ticks, dropout, range and heading on both paths: the same relative
+    velocities; and the relative positions are the very numbers of a network that measures none."""
+    ref, rng = _network(REL_SETS, compiled=False, scenario=scenario, relative_velocity=True)
+    fast, _ = _network(REL_SETS, compiled=True, scenario=scenario, relative_velocity=True)
+    plain, _ = _network(REL_SETS, compiled=True, scenario=scenario)
+    assert plain.vhist.shape[0] == 0 and plain.view().zdot_tail is None  # no velocity history kept
+    p = ref.hist[0].copy()
+    for j in range(400):
+        p = p + rng.normal(0, 0.02, p.shape)
+        v = rng.normal(0, 0.1, p.shape)
+        a, b, c = ref.tick(j, p, v), fast.tick(j, p, v), plain.tick(j, p, v)
+        assert a.zdot_tail is not None and a.zdot_head is not None and b.zdot_tail is not None
+        np.testing.assert_allclose(a.zdot_tail, b.zdot_tail, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(a.zdot_head, b.zdot_head, rtol=1e-12, atol=1e-14)
+        for x, y in ((b.z_tail, c.z_tail), (b.z_head, c.z_head), (b.v, c.v), (b.seen_head, c.seen_head)):
+            np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(a.zdot_tail[a.seen_tail == 0], 0.0)  # a lost edge: nothing held
+    a_sum, b_sum = ref.summary(), fast.summary()
+    assert a_sum.pop("mean_age") == pytest.approx(b_sum.pop("mean_age"), rel=1e-12)
+    assert a_sum == b_sum and a_sum["lost_edges"]  # the range mattered
+
+
+def test_relative_velocities_under_constant_accelerations_are_the_truth_latency_ago() -> None:
+    """Agents at constant accelerations: v is linear in time, so the interpolated measurement at
+    tick j is exactly ż at j - 5.65 ticks (v0 before the start), rotated by the measurer's heading."""
+    sets = ["sensing.dropout=0", "sensing.latency=0.0113", "sensing.heading_error=[0.3, 0, -0.2, 0]"]
+    net, _ = _network(sets, compiled=True, relative_velocity=True)
+    gen = np.random.default_rng(4)
+    p0, v0, acc = net.hist[0].copy(), gen.normal(0, 1, net.hist[0].shape), gen.normal(0, 1, net.hist[0].shape)
+    net.vhist[...] = v0  # the state before the start
+    R = rotation(net.links.heading[net.links.measurer], 3)
+    for j in range(30):
+        view = net.tick(j, p0 + v0 * j + 0.5 * acc * j * j, v0 + acc * j)
+        src = max(j - 5.65, 0.0)
+        vel = v0 + acc * src
+        want = np.einsum("kij,kj->ki", R, vel[net.link_tail] - vel[net.link_head])
+        assert view.zdot_tail is not None and view.zdot_head is not None
+        np.testing.assert_allclose(np.concatenate([view.zdot_tail, view.zdot_head]), want, atol=1e-11)
+
+
+def test_one_measurement_carries_both_the_position_and_the_velocity() -> None:
+    """Under 50 % dropout each link holds an older or newer measurement; under constant relative
+    accelerations its ż tells the time of the truth behind it (ż is linear, so exact), and its z is
+    the truth interpolated at that very time (the dropout coin and the latency are shared)."""
+    net, _ = _network(["sensing.dropout=0.5", "sensing.latency=0.0113"], compiled=True, relative_velocity=True)
+    gen = np.random.default_rng(6)
+    p0, v0, acc = net.hist[0].copy(), gen.normal(0, 1, net.hist[0].shape), gen.normal(0, 1, net.hist[0].shape)
+    net.vhist[...] = v0
+    t, h = net.link_tail, net.link_head
+    dp, dv, da = p0[t] - p0[h], v0[t] - v0[h], acc[t] - acc[h]
+    for j in range(60):
+        view = net.tick(j, p0 + v0 * j + 0.5 * acc * j * j, v0 + acc * j)
+    assert view.zdot_tail is not None and view.zdot_head is not None
+    zdot, z = np.concatenate([view.zdot_tail, view.zdot_head]), np.concatenate([view.z_tail, view.z_head])
+    src = np.einsum("ij,ij->i", zdot - dv, da) / np.einsum("ij,ij->i", da, da)  # ż = dv + da src
+    k = np.rint(src + 0.65)[:, None]  # the base tick after the truth: z between ticks k - 1 and k
+    np.testing.assert_allclose(k - 0.65, src[:, None], atol=1e-9)
+
+    def rel(q: FloatArray) -> FloatArray:
+        return dp + dv * q + 0.5 * da * q * q
+
+    np.testing.assert_allclose(z, rel(k) + 0.65 * (rel(k - 1) - rel(k)), rtol=1e-12)
+    assert np.ptp(src) >= 1.0 and src.max() == pytest.approx(59 - 5.65)  # links hold measurements of different ages
 
 
 def test_latency_is_the_state_its_delay_ago_and_the_rate_holds_it() -> None:
