@@ -8,6 +8,7 @@ package under ``examples/plugins`` is installed (pip --target) and run as a user
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import json
 import os
 import shutil
@@ -26,6 +27,8 @@ import tracking as tr
 from guidance import shapes
 from guidance.graph import FloatArray
 from guidance.laws import Formation, GradientLaw
+from guidance.views import perfect_view
+from testbed.assemble.build import build
 from testbed.config.model import scenario_model
 from testbed.fields import PositiveFloat
 from testbed.plants.ideal.kernels import kernel_law
@@ -153,6 +156,80 @@ def test_a_tracker_registered_in_python_drives_a_vehicle_with_typed_gains() -> N
         TRACKERS.remove("soft-inversion")
 
 
+def _example_module(name: str) -> Any:
+    """A module of the example package loaded from its source file (no install needed)."""
+    path = EXAMPLE / "src" / "formation_plugins_example" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"formation_plugins_example_{name}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture
+def relative_damping() -> Iterator[Any]:
+    module = _example_module("relative_damping")
+    testbed.register_law("relative-damping", module.relative_damping)
+    try:
+        yield module
+    finally:
+        LAWS.remove("relative-damping")
+
+
+TETRA_MOVING = {
+    "name": "damped", "dimension": 3, "formation": {"shape": {"tetrahedron": {"side": 2.0}}},
+    "guidance": {"law": "relative-damping", "c1": 1.0, "c2": 0.5},
+    "initial": {"positions": {"around_shape": {"sigma": 0.3}}, "seed": 2,
+                "velocities": [[0.3, 0.1, 0.0], [0.1, -0.2, 0.1], [0.2, 0.0, -0.1], [0.0, 0.1, 0.2]]},
+    "sim": {"duration": 30.0, "dt": 0.002},
+}
+
+
+@pytest.mark.parametrize("latency", [None, 0.0313])  # perfect; 15.65 ticks of 2 ms, both ends alike
+def test_relative_damping_converges_and_never_damps_the_common_velocity(relative_damping: Any,
+                                                                        latency: float | None) -> None:
+    """u_i = -c1 Σ_j (v_i - v_j) - c2 (gradient): both terms cancel over the agents, so the centroid
+    moves at the initial mean velocity, exactly (on the latency network too: the two ends of an edge
+    measure the same z and ż, and the held-input integration keeps linear invariants); the shape
+    converges; on a perfect network V = ½||v||² + c2/4 ||e||² never grows (dV/dt = -c1 Σ ||ż||²)."""
+    data = {**TETRA_MOVING, **({} if latency is None else {"sensing": {"latency": latency}})}
+    result = testbed.run(data)
+    s, law = result.samples, result.built.law
+    assert s is not None and result.summary["backend"] == "numpy"
+    v0 = s.velocities[0]
+    np.testing.assert_allclose(s.velocities.mean(axis=1), np.broadcast_to(v0.mean(axis=0), (len(s), 3)), atol=1e-12)
+    centroid = s.positions[0].mean(axis=0) + s.time[:, None] * v0.mean(axis=0)
+    np.testing.assert_allclose(s.positions.mean(axis=1), centroid, atol=1e-10)
+    assert np.abs(s.distance_errors[0]).max() > 0.1 and result.summary["final"]["max_abs_distance_error"] < 1e-6
+    relative = s.velocities - s.velocities.mean(axis=1, keepdims=True)
+    assert np.abs(relative[-1]).max() < 1e-6  # the velocities reach consensus, not zero
+    p, v = s.positions[len(s) // 3], s.velocities[len(s) // 3]
+    graph = law.formation.graph
+    np.testing.assert_allclose(law.rates_view(perfect_view(p, v, graph, True), np.zeros(0))[0],
+                               law.rates(p, v, np.zeros(0))[0], atol=1e-12)
+    if latency is None:
+        assert np.diff(s.lyapunov).max() <= 1e-9 * s.lyapunov[0]
+    else:
+        assert result.summary["network"]["max_age"] == pytest.approx(latency)
+
+
+def test_a_law_that_does_not_declare_relative_velocities_gets_none() -> None:
+    undeclared = _example_module("relative_damping")
+
+    def factory(formation: Formation, params: Any, context: testbed.LawContext) -> Any:
+        return dataclasses.replace(undeclared.relative_damping(formation, params, context),
+                                   uses_relative_velocity=False)
+
+    testbed.register_law("relative-damping-undeclared", factory)
+    try:
+        with pytest.raises(testbed.InputError, match="needs the relative velocities"):
+            build(testbed.load({**TETRA_MOVING, "guidance": {"law": "relative-damping-undeclared"},
+                                "sensing": {"latency": 0.01}}))
+    finally:
+        LAWS.remove("relative-damping-undeclared")
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The example package installed into a directory of its own, as pip installs it."""
@@ -183,6 +260,10 @@ def test_the_example_package_plugs_a_law_a_vehicle_and_a_tracker(installed: Path
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["passed"] and summary["vehicles"] == [{"vehicle": "omnibot", "tracker": "omnibot-inversion",
                                                           "agents": [1, 2, 3, 4]}]
+    damped = EXAMPLE / "scenarios" / "relative-damping-latency.yaml"  # a law reading relative velocities
+    proc = _testbed(["run", str(damped), "--out", str(tmp_path / "damped"), "--no-record", "--check"], installed,
+                    tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
     schema = _testbed(["schema"], installed, tmp_path).stdout
     assert "omnibot" in schema and "bound on each agent's shape term [m/s^2]" in schema
     bad = tmp_path / "bad.yaml"
