@@ -390,3 +390,6 @@ def test_an_integrator_the_network_replaces_is_a_warning() -> None:
     loud = build(load(f"{NET}/dropout-30.yaml", ["expect=[]", "sim.integrator=rk4"]))
     assert not any("exact-hold" in w for w in quiet.analysis["warnings"])
     assert any("sim.integrator rk4 is not used" in w for w in loud.analysis["warnings"])
+    unused = build(load(f"{NET}/dropout-30.yaml", ["expect=[]", "sensing.agents.2.relative_velocity_noise=0.1"]))
+    assert not any("relative_velocity_noise" in w for w in quiet.analysis["warnings"])
+    assert any("relative_velocity_noise is not used" in w for w in unused.analysis["warnings"])

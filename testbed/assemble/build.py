@@ -19,7 +19,7 @@ from testbed.assemble.fleet import build_fleet, fleet_warnings, ideal_plant_warn
 from testbed.assemble.formation import FormationCache, build_formation, rigidity_analysis, rigidity_error
 from testbed.assemble.initial import initial_state
 from testbed.assemble.law import build_law, law_analysis, motion_of
-from testbed.assemble.sensing import build_links
+from testbed.assemble.sensing import build_links, sensing_warnings
 from testbed.config.messages import line_of
 from testbed.config.paths import parse_path
 from testbed.config.schema import Scenario
@@ -94,6 +94,7 @@ def _build(scn: Scenario, file: str, formations: FormationCache | None) -> Built
         raise InputError(f"sim.backend compiled is not available: {why_not_compiled(law, sim.integrator)}",
                          field="sim.backend")
     analysis["warnings"] = ideal_plant_warnings(scn) if fleet is None else fleet_warnings(scn, fleet, law, p0, v0)
+    analysis["warnings"] += sensing_warnings(law, links)
     if scn.expect:  # the skeleton costs more than the rest of assembling (sweeps often clear expect)
         check_expectations(scn, skeleton_of(scn, formation, law, p0, v0, analysis, file), file)
     return Built(scn, formation, law, entry, p0, v0, analysis, rest_rng, motion_of(entry, law), fleet, file,

@@ -57,3 +57,11 @@ def build_links(scn: Scenario, formation: Formation, law: Law, p0: FloatArray, v
         raise InputError(str(exc), field="guidance") from None
     tick, _ = base_tick(scn)
     return resolve(scn, formation.graph, tick, sensing_rng(scn), file)
+
+
+def sensing_warnings(law: Law, links: Links | None) -> list[str]:
+    """Sensing fields that this law does not use."""
+    if links is not None and links.relative_velocity_noise.any() and not uses_relative_velocity(law):
+        return [f"sensing.relative_velocity_noise is not used: law {law.name} reads no relative velocities "
+                "(only a law that declares uses_relative_velocity does)"]
+    return []
