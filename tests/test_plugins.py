@@ -8,7 +8,7 @@ package under ``examples/plugins`` is installed (pip --target) and run as a user
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
+import importlib
 import json
 import os
 import shutil
@@ -156,23 +156,18 @@ def test_a_tracker_registered_in_python_drives_a_vehicle_with_typed_gains() -> N
         TRACKERS.remove("soft-inversion")
 
 
-def _example_module(name: str) -> Any:
-    """A module of the example package loaded from its source file (no install needed)."""
-    path = EXAMPLE / "src" / "formation_plugins_example" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"formation_plugins_example_{name}", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
+@pytest.fixture
+def example(monkeypatch: pytest.MonkeyPatch) -> Any:
+    """The example package imported from its source tree (no install needed)."""
+    monkeypatch.syspath_prepend(str(EXAMPLE / "src"))
+    return importlib.import_module("formation_plugins_example.relative_damping")
 
 
 @pytest.fixture
-def relative_damping() -> Iterator[Any]:
-    module = _example_module("relative_damping")
-    testbed.register_law("relative-damping", module.relative_damping)
+def relative_damping(example: Any) -> Iterator[Any]:
+    testbed.register_law("relative-damping", example.relative_damping)
     try:
-        yield module
+        yield example
     finally:
         LAWS.remove("relative-damping")
 
@@ -214,11 +209,9 @@ def test_relative_damping_converges_and_never_damps_the_common_velocity(relative
         assert result.summary["network"]["max_age"] == pytest.approx(latency)
 
 
-def test_a_law_that_does_not_declare_relative_velocities_gets_none() -> None:
-    undeclared = _example_module("relative_damping")
-
+def test_a_law_that_does_not_declare_relative_velocities_gets_none(example: Any) -> None:
     def factory(formation: Formation, params: Any, context: testbed.LawContext) -> Any:
-        return dataclasses.replace(undeclared.relative_damping(formation, params, context),
+        return dataclasses.replace(example.relative_damping(formation, params, context),
                                    uses_relative_velocity=False)
 
     testbed.register_law("relative-damping-undeclared", factory)

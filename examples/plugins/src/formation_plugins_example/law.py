@@ -6,12 +6,13 @@ third-party law would be. Each agent bounds its own shape term, so the law stays
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from pydantic import Field
 
+from formation_plugins_example.edges import StatelessEdgeLaw
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Formation
 from guidance.views import View
@@ -26,51 +27,28 @@ class SaturatedGradientParams(LawParams):
 
 
 @dataclass(frozen=True, eq=False)
-class SaturatedGradientLaw:
+class SaturatedGradientLaw(StatelessEdgeLaw):
     """The law: p, v (n, m) -> desired accelerations (n, m); no state of its own."""
 
-    formation: Formation
-    c1: float = 1.0
-    c2: float = 1.0
     max_accel: float = 2.0
     name: str = "saturated-gradient"
     order: int = 2
     has_estimator: bool = False
     has_motion: bool = False
-    _S1: FloatArray = field(init=False, repr=False)
-    _S2: FloatArray = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        g = self.formation.graph
-        object.__setattr__(self, "_S1", g.S1)
-        object.__setattr__(self, "_S2", g.S2)
-
-    @property
-    def state_size(self) -> int:
-        return 0
-
-    def initial_state(self) -> FloatArray:
-        return np.zeros(0)
-
-    def mu_hat(self, s: FloatArray) -> FloatArray | None:
-        return None
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
         f = self.formation
         z = relative_positions(p, f.graph)
         e = squared_errors(z, f.d2_head)
         # the tail prescribes d² - mu, so its own error is e + mu; the head's is e
-        shape = self.c2 * (self._S1 @ (z * (e + f.mismatch)[:, None]) + self._S2 @ (z * e[:, None]))
+        shape = self.c2 * self.at_ends(z * (e + f.mismatch)[:, None], z * e[:, None])
         return -self.c1 * v - self._saturate(shape), s[:0]
 
     def rates_view(self, view: View, s: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The same law from each agent's own measurements (an imperfect network, docs/sensing.md):
         each end's error from the z it measured, zero on an edge lost to it."""
-        f = self.formation
-        zt, zh = view.z_tail, view.z_head
-        e_t = (np.einsum("ij,ij->i", zt, zt) - f.d2_head + f.mismatch) * view.seen_tail
-        e_h = (np.einsum("ij,ij->i", zh, zh) - f.d2_head) * view.seen_head
-        shape = self.c2 * (self._S1 @ (zt * e_t[:, None]) + self._S2 @ (zh * e_h[:, None]))
+        e_t, e_h = self.own_errors(view)
+        shape = self.c2 * self.at_ends(view.z_tail * e_t[:, None], view.z_head * e_h[:, None])
         return -self.c1 * view.v - self._saturate(shape), s[:0]
 
     def _saturate(self, shape: FloatArray) -> FloatArray:

@@ -12,11 +12,12 @@ heading, their own noise ``sensing.relative_velocity_noise``; see docs/sensing.m
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from formation_plugins_example.edges import StatelessEdgeLaw
 from guidance.graph import FloatArray, relative_positions, squared_errors
 from guidance.laws import Formation
 from guidance.views import View
@@ -24,34 +25,14 @@ from testbed import InputError, LawContext, LawParams
 
 
 @dataclass(frozen=True, eq=False)
-class RelativeDampingLaw:
+class RelativeDampingLaw(StatelessEdgeLaw):
     """The law: p, v (n, m) -> desired accelerations (n, m); no state of its own."""
 
-    formation: Formation
-    c1: float = 1.0
-    c2: float = 1.0
     name: str = "relative-damping"
     order: int = 2
     has_estimator: bool = False
     has_motion: bool = False
     uses_relative_velocity: bool = True  # rates_view reads view.zdot_tail and view.zdot_head
-    _S1: FloatArray = field(init=False, repr=False)
-    _S2: FloatArray = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        g = self.formation.graph
-        object.__setattr__(self, "_S1", g.S1)
-        object.__setattr__(self, "_S2", g.S2)
-
-    @property
-    def state_size(self) -> int:
-        return 0
-
-    def initial_state(self) -> FloatArray:
-        return np.zeros(0)
-
-    def mu_hat(self, s: FloatArray) -> FloatArray | None:
-        return None
 
     def rates(self, p: FloatArray, v: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
         f = self.formation
@@ -65,17 +46,14 @@ class RelativeDampingLaw:
         measured and the ż measured with it (both zero on an edge lost to it)."""
         if view.zdot_tail is None or view.zdot_head is None:
             raise ValueError("relative-damping needs the relative velocities in its view")
-        f = self.formation
-        zt, zh = view.z_tail, view.z_head
-        e_t = (np.einsum("ij,ij->i", zt, zt) - f.d2_head + f.mismatch) * view.seen_tail
-        e_h = (np.einsum("ij,ij->i", zh, zh) - f.d2_head) * view.seen_head
-        return self._output(zt, zh, view.zdot_tail, view.zdot_head, e_t, e_h), s[:0]
+        e_t, e_h = self.own_errors(view)
+        return self._output(view.z_tail, view.z_head, view.zdot_tail, view.zdot_head, e_t, e_h), s[:0]
 
     def _output(self, zt: FloatArray, zh: FloatArray, zdot_t: FloatArray, zdot_h: FloatArray, e_t: FloatArray,
                 e_h: FloatArray) -> FloatArray:
         """-c1 Σ_k b_ik ż_k - c2 Σ_k b_ik z_k e_k^(i), each agent from its own end's rows (n, m)."""
-        damping = self._S1 @ zdot_t + self._S2 @ zdot_h  # Σ_j (v_i - v_j): +ż at the tail, -ż at the head
-        shape = self._S1 @ (zt * e_t[:, None]) + self._S2 @ (zh * e_h[:, None])
+        damping = self.at_ends(zdot_t, zdot_h)  # Σ_j (v_i - v_j): +ż at the tail, -ż at the head
+        shape = self.at_ends(zt * e_t[:, None], zh * e_h[:, None])
         out: FloatArray = -self.c1 * damping - self.c2 * shape
         return out
 
