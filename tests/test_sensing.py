@@ -187,7 +187,7 @@ def test_compiled_relative_velocities_equal_the_numpy_ones_and_move_nothing_else
     ref, rng = _network(REL_SETS, compiled=False, scenario=scenario, relative_velocity=True)
     fast, _ = _network(REL_SETS, compiled=True, scenario=scenario, relative_velocity=True)
     plain, _ = _network(REL_SETS, compiled=True, scenario=scenario)
-    assert plain.vhist.shape[0] == 0 and plain.view().zdot_tail is None  # no velocity history kept
+    assert plain.vhist is None and plain.view().zdot_tail is None  # no velocity history kept
     p = ref.hist[0].copy()
     for j in range(400):
         p = p + rng.normal(0, 0.02, p.shape)
@@ -211,6 +211,7 @@ def test_relative_velocities_under_constant_accelerations_are_the_truth_latency_
     net, _ = _network(sets, compiled=True, relative_velocity=True)
     gen = np.random.default_rng(4)
     p0, v0, acc = net.hist[0].copy(), gen.normal(0, 1, net.hist[0].shape), gen.normal(0, 1, net.hist[0].shape)
+    assert net.vhist is not None
     net.vhist[...] = v0  # the state before the start
     R = rotation(net.links.heading[net.links.measurer], 3)
     for j in range(30):
@@ -229,6 +230,7 @@ def test_one_measurement_carries_both_the_position_and_the_velocity() -> None:
     net, _ = _network(["sensing.dropout=0.5", "sensing.latency=0.0113"], compiled=True, relative_velocity=True)
     gen = np.random.default_rng(6)
     p0, v0, acc = net.hist[0].copy(), gen.normal(0, 1, net.hist[0].shape), gen.normal(0, 1, net.hist[0].shape)
+    assert net.vhist is not None
     net.vhist[...] = v0
     t, h = net.link_tail, net.link_head
     dp, dv, da = p0[t] - p0[h], v0[t] - v0[h], acc[t] - acc[h]

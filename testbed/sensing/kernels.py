@@ -21,7 +21,8 @@ Arguments are grouped as :meth:`Network.state_args` gives them:
   next_tick (n,); fired (n,) bool; vmeas (n, m) measured own velocities; pend (2E,) tick of a
   delivered measurement not yet made (NONE: none); last (1,) the latest tick; vhist (H, n, m)
   true velocities and vheld (2E, m) measured relative velocities, for a law that uses them, else
-  empty ((0, n, m), (0, m): no velocity is stored or measured).
+  None: numba then compiles a tick in which the velocity helpers are empty (their ``is None``
+  branches are pruned at compile time), so the shipped laws pay nothing for them.
 - ``links``: link_tail, link_head (2E,) agents; own_ptr (n + 1,), own_links (2E,) each agent's
   links (the tick visits them agent by agent; range events are sorted back when read out);
   period, delay (2E,) ticks; frac (2E,) the latency's fraction of a tick; dropout, noise, reach,
@@ -70,6 +71,42 @@ if HAVE_NUMBA:
         zz[1] = y
 
     @numba.njit(cache=True)
+    def _store_velocities(vhist, slot, v):  # type: ignore[no-untyped-def]
+        """vhist[slot] = v (n, m); nothing without a velocity history (None)."""
+        if vhist is None:
+            return
+        n, m = v.shape
+        for i in range(n):
+            for d in range(m):
+                vhist[slot, i, d] = v[i, d]
+
+    @numba.njit(cache=True)
+    def _clear_velocity(vheld, ln):  # type: ignore[no-untyped-def]
+        if vheld is None:
+            return
+        for d in range(vheld.shape[1]):
+            vheld[ln, d] = 0.0
+
+    @numba.njit(cache=True)
+    def _measure_velocity(vhist, vheld, ln, hi, t, h, fr, c, s, key, jm, L, std, ww, nzb):  # type: ignore[no-untyped-def]
+        """vheld[ln]: the relative velocity of link ln's measurement at tick jm (the truth at the
+        slot ``hi`` moved ``fr`` towards the one before, as its relative position), rotated by
+        the heading (c, s), plus noise of std ``std`` from the stream ``key``; no range bias (that
+        is a distance's). Nothing without a velocity history (None)."""
+        if vhist is None:
+            return
+        m = vheld.shape[1]
+        _relative(vhist, hi, t, h, fr, ww)
+        if s != 0.0 or c != 1.0:
+            _rotate(c, s, ww)
+        if std > 0.0:
+            normals_into(key, jm, L, ln, m, nzb)
+            for d in range(m):
+                ww[d] += nzb[d] * std
+        for d in range(m):
+            vheld[ln, d] = ww[d]
+
+    @numba.njit(cache=True)
     def _net_tick(j, p, v, state, links, acc, flush=False):  # type: ignore[no-untyped-def]
         """One base tick j in place, with the true state p, v (n, m): the bookkeeping of every link,
         the clocks, the measured velocities, and the measurements of the agents whose clock fires
@@ -81,17 +118,13 @@ if HAVE_NUMBA:
         work, stats, events = acc
         H = hist.shape[0]
         n, m = vmeas.shape
-        rv = vhist.shape[0] != 0  # the law uses relative velocities
         slot = j % H
         if not flush:
             last[0] = j
             for i in range(n):
                 for d in range(m):
                     hist[slot, i, d] = p[i, d]
-            if rv:
-                for i in range(n):
-                    for d in range(m):
-                        vhist[slot, i, d] = v[i, d]
+            _store_velocities(vhist, slot, v)
         L = period.shape[0]
         zz = work[0]
         nzb = work[1]
@@ -140,9 +173,7 @@ if HAVE_NUMBA:
                             pend[ln] = NONE
                             for d in range(m):
                                 held[ln, d] = 0.0
-                            if rv:
-                                for d in range(m):
-                                    vheld[ln, d] = 0.0
+                            _clear_velocity(vheld, ln)
                     ok = 1 if inside else 0
                     if dropout[ln] != 0.0:
                         ok *= int(uniform_one(keys[0], j, L, ln) >= dropout[ln])
@@ -181,16 +212,8 @@ if HAVE_NUMBA:
                     else:
                         for d in range(m):
                             held[ln, d] = zz[d]
-                    if rv:  # the same measurement's relative velocity: no bias (that is a range's)
-                        _relative(vhist, hi, t, h, frac[ln], ww)
-                        if hs[ln] != 0.0 or hc[ln] != 1.0:
-                            _rotate(hc[ln], hs[ln], ww)
-                        if rv_noise[ln] > 0.0:
-                            normals_into(keys[4], jm, L, ln, m, nzb)
-                            for d in range(m):
-                                ww[d] += nzb[d] * rv_noise[ln]
-                        for d in range(m):
-                            vheld[ln, d] = ww[d]
+                    _measure_velocity(vhist, vheld, ln, hi, t, h, frac[ln], hc[ln], hs[ln], keys[4], jm, L,
+                                      rv_noise[ln], ww, nzb)
                     pend[ln] = NONE
                 if not flush and src[ln] != NONE:
                     age = j - max(src[ln] - frac[ln], 0.0)

@@ -71,10 +71,12 @@ class Network:
         self.H = int(links.delay.max(initial=0)) + self.gap + 2
         self.hist = np.repeat(np.asarray(p0, dtype=np.float64)[None], self.H, axis=0)
         self.held = np.zeros((2 * E, m))
-        self.relative_velocity = v0 is not None
-        # empty unless used: the compiled tick then stores and measures no velocity
-        self.vhist = np.zeros((0, n, m)) if v0 is None else np.repeat(np.asarray(v0, np.float64)[None], self.H, 0)
-        self.vheld = np.zeros((0 if v0 is None else 2 * E, m))
+        # None unless used: the compiled tick then has no velocity code at all
+        self.vhist: FloatArray | None = None
+        self.vheld: FloatArray | None = None
+        if v0 is not None:
+            self.vhist = np.repeat(np.asarray(v0, dtype=np.float64)[None], self.H, axis=0)
+            self.vheld = np.zeros((2 * E, m))
         self.seen = np.zeros(2 * E)
         self.src = np.full(2 * E, NONE, dtype=np.int64)  # tick j - delay of the truth behind each held value
         self.pending = np.full(2 * E, NONE, dtype=np.int64)  # compiled path: delivered, not yet made
@@ -116,7 +118,7 @@ class Network:
 
     def view(self) -> View:
         E = self.E
-        if not self.relative_velocity:
+        if self.vheld is None:
             return View(self.held[:E], self.held[E:], self.v_meas, self.seen[:E], self.seen[E:])
         return View(self.held[:E], self.held[E:], self.v_meas, self.seen[:E], self.seen[E:],
                     self.vheld[:E], self.vheld[E:])
@@ -140,7 +142,7 @@ class Network:
         L = self.links
         n, m = self.n, self.m
         self.hist[j % self.H] = p
-        if self.relative_velocity:
+        if self.vhist is not None:
             self.vhist[j % self.H] = v
         rows = np.flatnonzero((j % L.period) == 0)
         if rows.shape[0]:
@@ -194,7 +196,7 @@ class Network:
         lost = rows[~inside]
         self.seen[lost] = 0.0
         self.held[lost] = 0.0
-        if self.relative_velocity:
+        if self.vheld is not None:
             self.vheld[lost] = 0.0
         self.src[lost] = NONE
         ok = inside.copy()
@@ -204,7 +206,7 @@ class Network:
         rows, z, dist = rows[ok], z[ok], dist[ok]
         z = z * (1.0 + self.link_bias[rows] / np.maximum(dist, 1e-300))[:, None]
         self.held[rows] = self._rotated_noisy(z, j, rows, 1, L.noise)
-        if self.relative_velocity:  # the same measurement's relative velocity: no bias (that is a range's)
+        if self.vhist is not None and self.vheld is not None:  # the same measurement's ż: no bias (a range's)
             self.vheld[rows] = self._rotated_noisy(self._relative(self.vhist, j, rows), j, rows, 4,
                                                    L.relative_velocity_noise)
         self.seen[rows] = 1.0
