@@ -58,7 +58,10 @@ def uses_relative_velocity(law: object) -> bool:
     """Whether a law's ``rates_view`` reads ``View.zdot_tail`` and ``zdot_head``: the law declares
     it with ``uses_relative_velocity = True`` (default False: the network then keeps no velocity
     history and measures none)."""
-    return bool(getattr(law, "uses_relative_velocity", False))
+    declared = getattr(law, "uses_relative_velocity", False)
+    if not isinstance(declared, bool):
+        raise TypeError(f"uses_relative_velocity is True or False, got {declared!r}")
+    return declared
 
 
 # Above this many matrix entries, sparse products beat dense ones (measured: bench/).
