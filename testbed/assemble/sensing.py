@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from guidance.graph import FloatArray
 from guidance.laws import Formation, Law, supports_view
-from guidance.views import perfect_view
+from guidance.views import perfect_view, uses_relative_velocity
 from testbed.config.schema import Scenario
 from testbed.config.timing import rates
 from testbed.errors import InputError
@@ -51,8 +51,17 @@ def build_links(scn: Scenario, formation: Formation, law: Law, p0: FloatArray, v
         raise InputError(f"law {law.name} has no per-agent form (rates_view): it runs only on a perfect network "
                          "(see docs/sensing.md, 'Laws')", field="sensing")
     try:
-        law.rates_view(perfect_view(p0, v0, formation.graph), law.initial_state())  # type: ignore[attr-defined]
+        view = perfect_view(p0, v0, formation.graph, uses_relative_velocity(law))
+        law.rates_view(view, law.initial_state())  # type: ignore[attr-defined]
     except ValueError as exc:
         raise InputError(str(exc), field="guidance") from None
     tick, _ = base_tick(scn)
     return resolve(scn, formation.graph, tick, sensing_rng(scn), file)
+
+
+def sensing_warnings(law: Law, links: Links | None) -> list[str]:
+    """Sensing fields that this law does not use."""
+    if links is not None and links.relative_velocity_noise.any() and not uses_relative_velocity(law):
+        return [f"sensing.relative_velocity_noise is not used: law {law.name} reads no relative velocities "
+                "(only a law that declares uses_relative_velocity does)"]
+    return []
